@@ -314,8 +314,8 @@ fn ensemble_equals_single_runs_and_its_statistics() {
     let mean = ankle.iter().sum::<f64>() / 3.0;
     let std = (ankle.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
     let st = posture::sim::EnsembleStats::of(&runs);
-    let got_mean = st.mean["ankle"]["mean_abs_deg"].as_f64().unwrap();
-    let got_std = st.std["ankle"]["mean_abs_deg"].as_f64().unwrap();
+    let got_mean = st.mean.ankle.mean_abs_deg;
+    let got_std = st.std.ankle.mean_abs_deg;
     // Same arithmetic up to summation order.
     assert!((got_mean - mean).abs() <= 1e-12 * mean.abs());
     assert!((got_std - std).abs() <= 1e-9 * std.abs().max(1e-300));

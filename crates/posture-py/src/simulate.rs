@@ -316,8 +316,9 @@ pub fn simulate_ensemble<'py>(
 }
 
 /// Mean and sample standard deviation of every metric over runs (as ``posture-cli simulate
-/// --seeds``): dict ``runs``, ``fell`` (how many fell), ``mean`` and ``std`` (dicts with the
-/// keys of :attr:`RunSummary.metrics`).
+/// --seeds``): dict ``runs``, ``fell`` (how many fell), ``fell_at_s``, ``sdf_runs`` (runs with
+/// an SDF fit), ``mean`` and ``std`` (dicts with the keys of :attr:`RunSummary.metrics`; ``sdf``
+/// holds the fit's four scalars, over the runs that have a fit, or None).
 #[pyfunction]
 pub fn ensemble_stats<'py>(
     py: Python<'py>,

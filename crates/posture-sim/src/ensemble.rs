@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run, simulate, NullRecorder, RunSummary, Trajectory};
+use posture_metrics::{CopAxisMetrics, JointMetrics};
+
+use crate::closed_loop::{run, simulate, Metrics, NullRecorder, RunSummary, Trajectory};
 use crate::error::{Result, SimError};
 use crate::scenario::Scenario;
 
@@ -84,8 +86,13 @@ fn par_map<T: Send>(
     })
 }
 
-/// Mean and (sample) standard deviation of each scalar metric over an ensemble, with the same
-/// keys as [`crate::closed_loop::Metrics`] flattened into `group.name` pairs.
+/// Mean and (sample) standard deviation of each scalar metric over an ensemble, with the
+/// same names as [`Metrics`] (`mean.ankle.mean_abs_deg`, `std.cop.rms_mm`, ...).
+///
+/// Every field of the per-joint and COP metrics is averaged over all runs (a fallen run
+/// contributes the metrics of its samples before the fall, as in its own summary). The SDF fit
+/// is summarized by its four scalar results over the runs that have one (`sdf_runs`; a run
+/// too short to fit has none); `mean.sdf` is absent when no run has a fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EnsembleStats {
     /// Number of runs.
@@ -94,61 +101,138 @@ pub struct EnsembleStats {
     pub fell: usize,
     /// When each run that fell did, s, in seed order.
     pub fell_at_s: Vec<f64>,
-    /// Mean of each metric (`{"ankle": {"mean_abs_deg": ..}, ..}`).
-    pub mean: serde_json::Value,
-    /// Sample standard deviation (divisor `n - 1`; 0 for one run) of each metric.
-    pub std: serde_json::Value,
+    /// Runs with an SDF fit (the runs `mean.sdf` and `std.sdf` are taken over).
+    pub sdf_runs: usize,
+    /// Mean of each metric.
+    pub mean: EnsembleMetrics,
+    /// Sample standard deviation of each metric (divisor `n - 1`; 0 for one run).
+    pub std: EnsembleMetrics,
+}
+
+/// One statistic (mean or standard deviation) of every scalar metric, see [`EnsembleStats`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleMetrics {
+    /// Ankle metrics, see [`JointMetrics`].
+    pub ankle: JointMetrics,
+    /// Hip metrics.
+    pub hip: JointMetrics,
+    /// AP COP metrics, see [`CopAxisMetrics`].
+    pub cop: CopAxisMetrics,
+    /// The SDF fit's scalar results, over the runs that have a fit.
+    pub sdf: Option<SdfStats>,
+}
+
+/// The scalar results of a stabilogram-diffusion fit (see [`posture_metrics::SdfFit`]), as
+/// averaged over an ensemble.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SdfStats {
+    /// Critical time, s.
+    pub critical_time_s: f64,
+    /// SDF at the critical time, mm².
+    pub critical_msd_mm2: f64,
+    /// Short-term diffusion coefficient, mm²/s.
+    pub d_short_mm2_s: f64,
+    /// Long-term diffusion coefficient, mm²/s.
+    pub d_long_mm2_s: f64,
+}
+
+/// Mean and sample standard deviation of `xs` (divisor `n - 1`; std 0 for one value; both
+/// NaN for none).
+fn mean_std(xs: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let n = xs.clone().count() as f64;
+    let mean = xs.clone().sum::<f64>() / n;
+    let var = if n > 1.0 {
+        xs.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
+}
+
+/// `(mean, std)` of a struct of `f64` fields over `items`, field by field. The field list is
+/// the struct's whole literal, so a field added to the struct and not here fails to compile.
+macro_rules! field_stats {
+    ($items:expr, $ty:ident { $($field:ident),* $(,)? }) => {{
+        let items = &$items;
+        let mut mean = $ty { $($field: 0.0),* };
+        let mut std = mean;
+        $(
+            (mean.$field, std.$field) = mean_std(items.iter().map(|x| x.$field));
+        )*
+        (mean, std)
+    }};
 }
 
 impl EnsembleStats {
-    /// Statistics over `runs` (metrics that are absent in some run, such as an SDF fit of a run
-    /// that fell early, are averaged over the runs that have them).
+    /// Statistics over `runs`.
     pub fn of(runs: &[RunSummary]) -> Self {
-        let values: Vec<serde_json::Value> = runs
+        let joint = |pick: fn(&Metrics) -> JointMetrics| {
+            let items: Vec<JointMetrics> = runs.iter().map(|r| pick(&r.metrics)).collect();
+            field_stats!(
+                items,
+                JointMetrics {
+                    mean_abs_deg,
+                    l2_over_n_deg,
+                    max_abs_deg,
+                    rms_deg,
+                    energy_j,
+                    sd_deg
+                }
+            )
+        };
+        let (ankle_mean, ankle_std) = joint(|m| m.ankle);
+        let (hip_mean, hip_std) = joint(|m| m.hip);
+        let cops: Vec<CopAxisMetrics> = runs.iter().map(|r| r.metrics.cop).collect();
+        let (cop_mean, cop_std) = field_stats!(
+            cops,
+            CopAxisMetrics {
+                rms_mm,
+                range_mm,
+                mean_speed_mm_s,
+                mean_freq_hz
+            }
+        );
+        let fits: Vec<SdfStats> = runs
             .iter()
-            .map(|r| serde_json::to_value(&r.metrics).unwrap_or(serde_json::Value::Null))
+            .filter_map(|r| r.metrics.sdf.as_ref())
+            .map(|f| SdfStats {
+                critical_time_s: f.critical_time_s,
+                critical_msd_mm2: f.critical_msd_mm2,
+                d_short_mm2_s: f.d_short_mm2_s,
+                d_long_mm2_s: f.d_long_mm2_s,
+            })
             .collect();
-        let (mean, std) = stats_tree(&values);
+        let (sdf_mean, sdf_std) = if fits.is_empty() {
+            (None, None)
+        } else {
+            let (m, s) = field_stats!(
+                fits,
+                SdfStats {
+                    critical_time_s,
+                    critical_msd_mm2,
+                    d_short_mm2_s,
+                    d_long_mm2_s
+                }
+            );
+            (Some(m), Some(s))
+        };
         Self {
             runs: runs.len(),
             fell: runs.iter().filter(|r| r.fell).count(),
             fell_at_s: runs.iter().filter_map(|r| r.fell_at_s).collect(),
-            mean,
-            std,
+            sdf_runs: fits.len(),
+            mean: EnsembleMetrics {
+                ankle: ankle_mean,
+                hip: hip_mean,
+                cop: cop_mean,
+                sdf: sdf_mean,
+            },
+            std: EnsembleMetrics {
+                ankle: ankle_std,
+                hip: hip_std,
+                cop: cop_std,
+                sdf: sdf_std,
+            },
         }
-    }
-}
-
-/// Mean and sample std of every numeric leaf of a list of JSON trees of the same shape.
-fn stats_tree(values: &[serde_json::Value]) -> (serde_json::Value, serde_json::Value) {
-    use serde_json::Value;
-    let first = values.iter().find(|v| !v.is_null());
-    match first {
-        Some(Value::Object(map)) => {
-            let mut m = serde_json::Map::new();
-            let mut s = serde_json::Map::new();
-            for key in map.keys() {
-                let sub: Vec<Value> = values
-                    .iter()
-                    .map(|v| v.get(key).cloned().unwrap_or(Value::Null))
-                    .collect();
-                let (a, b) = stats_tree(&sub);
-                m.insert(key.clone(), a);
-                s.insert(key.clone(), b);
-            }
-            (Value::Object(m), Value::Object(s))
-        }
-        Some(Value::Number(_)) => {
-            let xs: Vec<f64> = values.iter().filter_map(|v| v.as_f64()).collect();
-            let n = xs.len() as f64;
-            let mean = xs.iter().sum::<f64>() / n;
-            let var = if xs.len() > 1 {
-                xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
-            } else {
-                0.0
-            };
-            (serde_json::json!(mean), serde_json::json!(var.sqrt()))
-        }
-        _ => (Value::Null, Value::Null),
     }
 }

@@ -28,7 +28,9 @@ pub mod summary;
 pub use closed_loop::{
     run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Trajectory,
 };
-pub use ensemble::{run_ensemble, run_many, simulate_many, EnsembleStats};
+pub use ensemble::{
+    run_ensemble, run_many, simulate_many, EnsembleMetrics, EnsembleStats, SdfStats,
+};
 pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;

@@ -305,6 +305,7 @@ fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Resu
             "runs": runs.iter().map(|r| run_json(r, None)).collect::<Vec<_>>(),
             "fell": stats.fell,
             "fell_at_s": stats.fell_at_s,
+            "sdf_runs": stats.sdf_runs,
             "mean": stats.mean,
             "std": stats.std,
         });
@@ -452,56 +453,47 @@ fn ensemble_table(sc: &Scenario, runs: &[RunSummary], st: &EnsembleStats) -> Str
             times.join(", ")
         );
     }
-    let g = |grp: &str, key: &str| -> (f64, f64) {
-        let m = st
-            .mean
-            .get(grp)
-            .and_then(|x| x.get(key))
-            .and_then(|x| x.as_f64())
-            .unwrap_or(f64::NAN);
-        let s = st
-            .std
-            .get(grp)
-            .and_then(|x| x.get(key))
-            .and_then(|x| x.as_f64())
-            .unwrap_or(f64::NAN);
-        (m, s)
-    };
+    let (m, s) = (&st.mean, &st.std);
     let _ = writeln!(
         o,
         "  {:<6} {:>20} {:>20} {:>20} {:>20}",
         "joint", "(1/N)|phi|1 deg", "(1/N)|phi|2 deg", "|phi|inf deg", "energy J"
     );
-    for grp in ["ankle", "hip"] {
-        let cells: Vec<String> = ["mean_abs_deg", "l2_over_n_deg", "max_abs_deg", "energy_j"]
-            .iter()
-            .map(|k| {
-                let (m, s) = g(grp, k);
-                format!("{m:.4} +- {s:.4}")
-            })
-            .collect();
+    for (name, jm, js) in [("ankle", &m.ankle, &s.ankle), ("hip", &m.hip, &s.hip)] {
+        let cell = |a: f64, b: f64| format!("{a:.4} +- {b:.4}");
         let _ = writeln!(
             o,
             "  {:<6} {:>20} {:>20} {:>20} {:>20}",
-            grp, cells[0], cells[1], cells[2], cells[3]
+            name,
+            cell(jm.mean_abs_deg, js.mean_abs_deg),
+            cell(jm.l2_over_n_deg, js.l2_over_n_deg),
+            cell(jm.max_abs_deg, js.max_abs_deg),
+            cell(jm.energy_j, js.energy_j)
         );
     }
-    let (m3, s3) = g("cop", "mean_speed_mm_s");
-    let (m4, s4) = g("cop", "mean_freq_hz");
     let _ = writeln!(
         o,
-        "  COP mean speed {m3:.3} +- {s3:.3} mm/s, mean frequency {m4:.3} +- {s4:.3} Hz"
+        "  COP mean speed {:.3} +- {:.3} mm/s, mean frequency {:.3} +- {:.3} Hz",
+        m.cop.mean_speed_mm_s, s.cop.mean_speed_mm_s, m.cop.mean_freq_hz, s.cop.mean_freq_hz
     );
-    let (m, s) = g("cop", "rms_mm");
-    let (m2, s2) = g("cop", "range_mm");
     let _ = writeln!(
         o,
-        "  COP rms {m:.3} +- {s:.3} mm, range {m2:.3} +- {s2:.3} mm"
+        "  COP rms {:.3} +- {:.3} mm, range {:.3} +- {:.3} mm",
+        m.cop.rms_mm, s.cop.rms_mm, m.cop.range_mm, s.cop.range_mm
     );
-    let (ct, cts) = g("sdf", "critical_time_s");
-    let (ds, dss) = g("sdf", "d_short_mm2_s");
-    let (dl, dls) = g("sdf", "d_long_mm2_s");
-    let _ = writeln!(o, "  SDF critical time {ct:.3} +- {cts:.3} s, D_short {ds:.4} +- {dss:.4}, D_long {dl:.4} +- {dls:.4} mm^2/s");
+    match (&m.sdf, &s.sdf) {
+        (Some(fm), Some(fs)) => {
+            let _ = writeln!(
+                o,
+                "  SDF critical time {:.3} +- {:.3} s, D_short {:.4} +- {:.4}, D_long {:.4} +- {:.4} mm^2/s ({} of {} runs have a fit)",
+                fm.critical_time_s, fs.critical_time_s, fm.d_short_mm2_s, fs.d_short_mm2_s,
+                fm.d_long_mm2_s, fs.d_long_mm2_s, st.sdf_runs, st.runs
+            );
+        }
+        _ => {
+            let _ = writeln!(o, "  SDF: no run was long enough to fit");
+        }
+    }
     o
 }
 

@@ -330,7 +330,8 @@ def simulate_ensemble(scenario: Scenario, n: int, threads: int = 0) -> list[RunS
     """Seeds ``seed .. seed + n - 1`` in parallel; summaries in seed order."""
 
 def ensemble_stats(runs: Sequence[RunSummary]) -> dict[str, Any]:
-    """``runs``, ``fell``, ``fell_at_s`` (each fallen run's fall time), ``mean``, ``std`` (sample)."""
+    """``runs``, ``fell``, ``fell_at_s`` (each fallen run's fall time), ``sdf_runs`` (runs with an
+    SDF fit), ``mean``, ``std`` (sample; ``sdf``: the fit's four scalars over the runs that have one)."""
 
 def sway_metrics(angle_rad: _ArrayLike, torque_nm: _ArrayLike) -> dict[str, float]:
     """``mean_abs_deg``, ``l2_over_n_deg``, ``max_abs_deg``, ``rms_deg``, ``energy_j``."""
