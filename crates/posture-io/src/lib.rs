@@ -15,6 +15,8 @@
 //!   deg, torques in N m, the stabilogram diffusion function in mm² against s).
 //! - [`forceplate`]: force-plate recordings (BDS text, generic CSV/TSV with COP or force and
 //!   moment columns) and their posturography metrics.
+//! - [`csv`]: a run streamed as CSV, one row per step ([`CsvRecorder`], columns in
+//!   [`CSV_HEADER`]).
 //! - [`atomic`]: output files that are complete or absent (temporary name, renamed when
 //!   complete), and the checks of output paths made before a run starts.
 //!
@@ -24,6 +26,7 @@
 //! error, a full disk).
 
 pub mod atomic;
+pub mod csv;
 pub mod error;
 pub mod figures;
 pub mod forceplate;
@@ -32,6 +35,7 @@ pub mod run;
 mod scenario_view;
 
 pub use atomic::{check_output_dir, check_output_file, AtomicFile};
+pub use csv::{CsvRecorder, CSV_HEADER};
 pub use error::{IoError, Result};
 pub use figures::{render, write_figures, FIGURES};
 pub use mcap::{read_run, write_run, McapOptions, McapRecorder, Provenance};

@@ -109,6 +109,18 @@ impl Recorder for NullRecorder {
     }
 }
 
+/// Hands every step to several recorders, in order; the first error stops the run.
+pub struct Tee<'a>(pub Vec<&'a mut dyn Recorder>);
+
+impl Recorder for Tee<'_> {
+    fn record(&mut self, step: &StepRecord) -> std::result::Result<(), String> {
+        for r in &mut self.0 {
+            r.record(step)?;
+        }
+        Ok(())
+    }
+}
+
 /// A recorder that keeps every step in memory, as columns.
 #[derive(Debug, Default, Clone, PartialEq, Serialize)]
 pub struct Trajectory {

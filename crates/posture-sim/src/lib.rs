@@ -26,7 +26,8 @@ pub mod scenario;
 pub mod summary;
 
 pub use closed_loop::{
-    run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Trajectory,
+    run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Tee,
+    Trajectory,
 };
 pub use ensemble::{
     run_ensemble, run_many, simulate_many, EnsembleMetrics, EnsembleStats, SdfStats,

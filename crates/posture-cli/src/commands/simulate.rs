@@ -1,16 +1,16 @@
 //! `posture-cli simulate`.
 
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 use posture_io::figures::{render, Staged};
-use posture_io::{AtomicFile, McapOptions, McapRecorder, RunFile};
+use posture_io::{AtomicFile, CsvRecorder, McapOptions, McapRecorder, RunFile};
 use posture_sim::{
     ControllerKind, EnsembleStats, Overrides, RunSummary, Scenario, NAMED_SCENARIOS,
 };
-use posture_sim::{Recorder, StepRecord, Trajectory};
+use posture_sim::{Tee, Trajectory};
 use serde_json::json;
 
 use crate::args::SimulateArgs;
@@ -124,46 +124,6 @@ fn check_outputs(a: &SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Streams the trajectory to CSV.
-struct CsvRecorder {
-    file: AtomicFile,
-}
-
-const CSV_HEADER: &str = "t_s,theta1_rad,theta2_rad,theta1_dot_rad_s,theta2_dot_rad_s,est_theta1_rad,est_theta2_rad,est_theta1_dot_rad_s,est_theta2_dot_rad_s,cmd_ankle_nm,cmd_hip_nm,torque_ankle_nm,torque_hip_nm,cop_m,cop_linear_m,backend,iterations,fell_back";
-
-impl Recorder for CsvRecorder {
-    fn record(&mut self, r: &StepRecord) -> Result<(), String> {
-        let b = match r.status.backend {
-            posture_mpc::Backend::Lqr => "lqr",
-            posture_mpc::Backend::Newton => "newton",
-            posture_mpc::Backend::Clarabel => "clarabel",
-        };
-        writeln!(
-            self.file,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.t_s,
-            r.state[0],
-            r.state[1],
-            r.state[2],
-            r.state[3],
-            r.estimate[0],
-            r.estimate[1],
-            r.estimate[2],
-            r.estimate[3],
-            r.command[0],
-            r.command[1],
-            r.torque[0],
-            r.torque[1],
-            r.cop_m,
-            r.cop_linear_m,
-            b,
-            r.status.iterations,
-            r.status.fell_back as u8
-        )
-        .map_err(|e| format!("cannot write the CSV file: {e}"))
-    }
-}
-
 /// Run the subcommand.
 pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
     let scenario = scenario_from_args(a)?;
@@ -174,11 +134,7 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
     // Before any file exists: from here on Ctrl-C ends the run early instead of the process.
     let stop = install_stop_handler()?;
     let mut csv = match &a.csv {
-        Some(path) => {
-            let mut file = AtomicFile::create(path)?;
-            writeln!(file, "{CSV_HEADER}")?;
-            Some(CsvRecorder { file })
-        }
+        Some(path) => Some(CsvRecorder::new(AtomicFile::create(path)?)?),
         None => None,
     };
     let mut mcap = match &a.out {
@@ -217,7 +173,7 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         _ => None,
     };
     if let Some(c) = csv {
-        c.file.commit()?;
+        c.into_inner().commit()?;
     }
     if let Some(f) = mcap_file {
         f.commit()?;
@@ -251,18 +207,6 @@ fn install_stop_handler() -> anyhow::Result<&'static AtomicBool> {
     ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
         .context("cannot install the Ctrl-C handler")?;
     Ok(&STOP)
-}
-
-/// Hands every step to several recorders.
-struct Tee<'a>(Vec<&'a mut dyn Recorder>);
-
-impl Recorder for Tee<'_> {
-    fn record(&mut self, step: &StepRecord) -> Result<(), String> {
-        for r in &mut self.0 {
-            r.record(step)?;
-        }
-        Ok(())
-    }
 }
 
 /// The stable JSON object of one run.
