@@ -172,10 +172,12 @@ impl PyScenario {
     }
 
     /// All fields as a dict with the library's names and units (the ``scenario`` object of
-    /// ``posture-cli simulate --json``): ``body``, ``dt_s``, ``duration_s``,
-    /// ``delay_sensory_s``, ``delay_motor_s``, ``noise``, ``noise_input``, ``sensor_noise``,
-    /// ``controller``, ``q``, ``r1``, ``r2``, ``cop_power``, ``horizon_s``, ``estimator``,
-    /// ``plant``, ``seed``, ``initial_state``.
+    /// ``posture-cli simulate --json``), the sections of the scenario TOML: ``seed``,
+    /// ``initial_state``, ``estimator``, ``body``, ``timing`` (``dt_s``, ``duration_s``),
+    /// ``delays`` (``sensory_s``, ``motor_s``), ``noise`` (``sigma``, ``input``,
+    /// ``sensor_sigma``, ``tau_s``), ``controller`` (``kind``, ``q``, ``r1``, ``r2``,
+    /// ``cop_power``, ``horizon_s``, ``nqr``, ``riccati``) and ``plant`` (``kind``,
+    /// ``base_of_support``).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_py(py, &self.inner)
     }
