@@ -28,8 +28,12 @@ pub enum FallKind {
 /// small-angle range: no controller could have stood, and what would have been standable.
 pub fn unstandable_sentence(floor: &PredictabilityFloor, st: &Standable, kind: FallKind) -> String {
     let delay = match st.max_delay_each_s {
-        Some(d) => format!("a delay of at most {d:.3} s each way at this noise"),
-        None => "no delay at all at this noise".to_string(),
+        Some(d) if d > 0.0 => format!("a delay of at most {d:.3} s each way at this noise"),
+        Some(_) => {
+            "no delay at all at this noise (one sampling interval each way already exceeds it)"
+                .to_string()
+        }
+        None => "not even zero delay at this noise".to_string(),
     };
     let kind = match kind {
         FallKind::Support => "support",

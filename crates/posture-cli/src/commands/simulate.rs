@@ -351,6 +351,13 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
                 "Result: FELL ({kind}) at t = {t:.2} s: {r}. The metrics above are those of the {:.2} s before the fall.",
                 s.metrics_until_s
             );
+            let loop_delay = sc.delays.sensory_s + sc.delays.motor_s;
+            if t < loop_delay {
+                let _ = writeln!(
+                    o,
+                    "        The fall came before one loop delay ({loop_delay:.2} s, sensory + motor): no torque acting until then could depend on anything sensed since t = 0, so no feedback had reached the body."
+                );
+            }
             if let Some(v) = &s.floor_verdict {
                 let _ = writeln!(o, "        {v}");
             }
