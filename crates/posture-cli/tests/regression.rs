@@ -10,6 +10,11 @@
 //! (diverges) only the fall and the step count are compared: the metrics of a fallen run now
 //! exclude the sample of the fall, by design.
 //!
+//! The SDF's two-region fit (`sdf`) is not compared: its procedure changed by design (issue 14)
+//! from a free-breakpoint fit to the classic fixed Collins & De Luca regions, because the free
+//! breakpoint wandered to long lags on real recordings. The SDF curve it fits is computed as
+//! before and is covered by the sway metrics here; the new fit has its own tests.
+//!
 //! Only the keys recorded then are compared (later versions may add keys); numbers must be
 //! identical (`serde_json` writes the shortest representation that round-trips, so equal text
 //! is equal bits).
@@ -23,11 +28,18 @@ fn bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
 }
 
-/// Every key of `expected` is in `actual` with the identical value (recursively).
+/// Keys whose meaning changed by design since the recording (see the module doc).
+const CHANGED_BY_DESIGN: &[&str] = &["sdf"];
+
+/// Every key of `expected` is in `actual` with the identical value (recursively), except
+/// [`CHANGED_BY_DESIGN`].
 fn assert_subset(path: &str, expected: &Value, actual: &Value) {
     match (expected, actual) {
         (Value::Object(e), Value::Object(a)) => {
             for (k, v) in e {
+                if CHANGED_BY_DESIGN.contains(&k.as_str()) {
+                    continue;
+                }
                 let sub = format!("{path}.{k}");
                 let got = a.get(k).unwrap_or_else(|| panic!("{sub}: missing"));
                 assert_subset(&sub, v, got);

@@ -252,3 +252,67 @@ fn bds_header_is_checked() {
     let e = read_bds(Path::new("/nonexistent/BDS.txt")).unwrap_err();
     assert!(e.to_string().contains("/nonexistent/BDS.txt"));
 }
+
+/// The default SDF fit (fixed Collins & De Luca regions) on the 24 shared trials: it finds a
+/// critical point on every trial, inside the range the SDF literature reports for quiet
+/// standing, and that point moves little when the region bounds move by 20% each way.
+#[test]
+fn bds_sdf_fit_is_stable_across_the_shared_trials() {
+    use posture_metrics::{
+        fit_sdf, fit_sdf_regions, max_lag_for_record, stabilogram_diffusion, SdfFitOptions,
+        SdfRegions,
+    };
+    let Some(dir) = bds_dir() else {
+        println!("NOTICE: shared/data/bds not found; test skipped");
+        return;
+    };
+    // Quiet-standing critical times in the literature lie around 0.5-2.5 s (Collins & De Luca
+    // 1993: about 1 s); a procedure that puts a healthy trial outside 0.2-5 s is not finding
+    // the short/long-term transition.
+    const TC_RANGE_S: (f64, f64) = (0.2, 5.0);
+    // Moving each bound by 20% moves a well-defined intersection by a fraction of the gap
+    // between the regions; more than half of it (0.75 s) would mean the result is set by the
+    // choice of bounds, not by the curve.
+    const MAX_SHIFT_S: f64 = 0.75;
+    let mut worst_shift: f64 = 0.0;
+    for (trial, ..) in published(&dir) {
+        let rec = read_bds(&dir.join(format!("{trial}.txt"))).unwrap();
+        let dt = 1.0 / rec.rate_hz;
+        let curve = stabilogram_diffusion(&rec.ap_m, dt, max_lag_for_record(rec.len() as f64 * dt))
+            .unwrap();
+        let base = fit_sdf_regions(&curve, &SdfRegions::default()).unwrap();
+        let free = fit_sdf(&curve, &SdfFitOptions::default()).ok();
+        let tc = base.critical_time_s;
+        assert!(
+            (TC_RANGE_S.0..=TC_RANGE_S.1).contains(&tc),
+            "{trial}: critical time {tc} s"
+        );
+        let mut shift: f64 = 0.0;
+        for (fs, fl) in [
+            (0.8, 1.0),
+            (1.2, 1.0),
+            (1.0, 0.8),
+            (1.0, 1.2),
+            (0.8, 1.2),
+            (1.2, 0.8),
+        ] {
+            let r = SdfRegions {
+                short_max_s: SdfRegions::default().short_max_s * fs,
+                long_min_s: SdfRegions::default().long_min_s * fl,
+                ..SdfRegions::default()
+            };
+            let f = fit_sdf_regions(&curve, &r).unwrap();
+            shift = shift.max((f.critical_time_s - tc).abs());
+        }
+        println!(
+            "{trial}: tc {tc:.3} s (bounds +-20%: max shift {shift:.3} s), msd {:.2} mm2, Ds {:.2} Dl {:.3} mm2/s | free breakpoint {}",
+            base.critical_msd_mm2,
+            base.d_short_mm2_s,
+            base.d_long_mm2_s,
+            free.map_or("none".into(), |f| format!("{:.3} s", f.critical_time_s))
+        );
+        worst_shift = worst_shift.max(shift);
+    }
+    println!("largest shift of the critical time with the bounds: {worst_shift:.3} s");
+    assert!(worst_shift <= MAX_SHIFT_S, "{worst_shift}");
+}

@@ -110,26 +110,7 @@ impl Default for SdfFitOptions {
 /// too few points or no admissible breakpoint).
 pub fn fit_sdf(curve: &SdfCurve, options: &SdfFitOptions) -> Result<SdfFit> {
     let (t, y) = (&curve.lags_s, &curve.msd_mm2);
-    check_series("lags_s", t, 0, "lag in s")?;
-    check_series("msd_mm2", y, 0, "mean squared displacement in mm²")?;
-    if t.len() != y.len() {
-        return Err(invalid(
-            "msd_mm2",
-            format!("a series of {} samples", y.len()),
-            format!("as many samples as lags_s ({})", t.len()),
-        ));
-    }
-    if let Some(i) = (1..t.len()).find(|&i| t[i] <= t[i - 1]) {
-        return Err(invalid(
-            format!("lags_s[{i}]"),
-            t[i],
-            format!(
-                "strictly increasing lags (> lags_s[{}] = {})",
-                i - 1,
-                t[i - 1]
-            ),
-        ));
-    }
+    check_curve(t, y)?;
     let m = options.min_points_per_region;
     if m < 2 {
         return Err(invalid("min_points_per_region", m, "an integer >= 2"));
@@ -318,6 +299,31 @@ fn best_candidate(ts: &[f64], ys: &[f64], m: usize, a: f64, b: f64) -> Candidate
     best.map_or(Candidate::Hinge { tc: a, p: m - 1 }, |(_, c)| c)
 }
 
+/// The checks both fits share: finite, equally long series with strictly increasing lags.
+fn check_curve(t: &[f64], y: &[f64]) -> Result<()> {
+    check_series("lags_s", t, 0, "lag in s")?;
+    check_series("msd_mm2", y, 0, "mean squared displacement in mm²")?;
+    if t.len() != y.len() {
+        return Err(invalid(
+            "msd_mm2",
+            format!("a series of {} samples", y.len()),
+            format!("as many samples as lags_s ({})", t.len()),
+        ));
+    }
+    if let Some(i) = (1..t.len()).find(|&i| t[i] <= t[i - 1]) {
+        return Err(invalid(
+            format!("lags_s[{i}]"),
+            t[i],
+            format!(
+                "strictly increasing lags (> lags_s[{}] = {})",
+                i - 1,
+                t[i - 1]
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Two-pass least-squares line through `(ts, ys)`: (mean t, mean y, slope).
 fn direct_line(ts: &[f64], ys: &[f64]) -> (f64, f64, f64) {
     let n = ts.len() as f64;
@@ -390,4 +396,200 @@ fn refit(ts: &[f64], ys: &[f64], cand: Candidate) -> SdfFit {
         sse_mm4: sse,
         n_points: n,
     }
+}
+
+/// Upper end of the short-term region of [`SdfRegions::collins_de_luca`], s.
+pub const CDL_SHORT_MAX_S: f64 = 1.0;
+/// Lower end of the long-term region of [`SdfRegions::collins_de_luca`], s.
+pub const CDL_LONG_MIN_S: f64 = 2.5;
+/// Upper end of the long-term region of [`SdfRegions::collins_de_luca`], s (the papers' SDF
+/// range; clipped to the curve's last lag).
+pub const CDL_LONG_MAX_S: f64 = 10.0;
+
+/// Fixed lag regions of the classic Collins & De Luca (1993) SDF analysis: one straight line
+/// fitted to the short-term region, one to the long-term region, and the critical point where
+/// they intersect. See [`fit_sdf_regions`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SdfRegions {
+    /// Short-term region `(short_min_s, short_max_s]`, s (the lower end is exclusive, so the
+    /// default 0 leaves out the point `Δt = 0` where the SDF is 0 by construction).
+    pub short_min_s: f64,
+    /// Upper end of the short-term region, s (inclusive).
+    pub short_max_s: f64,
+    /// Long-term region `[long_min_s, long_max_s]`, s, clipped to the curve's last lag.
+    pub long_min_s: f64,
+    /// Upper end of the long-term region, s.
+    pub long_max_s: f64,
+}
+
+impl SdfRegions {
+    /// The classic regions: short-term `(0, 1] s`, long-term `[2.5, 10] s`
+    /// ([`CDL_SHORT_MAX_S`], [`CDL_LONG_MIN_S`], [`CDL_LONG_MAX_S`]).
+    pub const fn collins_de_luca() -> Self {
+        Self {
+            short_min_s: 0.0,
+            short_max_s: CDL_SHORT_MAX_S,
+            long_min_s: CDL_LONG_MIN_S,
+            long_max_s: CDL_LONG_MAX_S,
+        }
+    }
+}
+
+impl Default for SdfRegions {
+    fn default() -> Self {
+        Self::collins_de_luca()
+    }
+}
+
+/// The project's one SDF fit procedure, used for simulated runs and recordings alike:
+/// [`fit_sdf_regions`] with the classic Collins & De Luca regions.
+///
+/// # Errors
+/// As [`fit_sdf_regions`].
+pub fn fit_sdf_default(curve: &SdfCurve) -> Result<SdfFit> {
+    fit_sdf_regions(curve, &SdfRegions::collins_de_luca())
+}
+
+/// Fit the Collins & De Luca (1993) two-region description of an SDF over fixed lag regions.
+///
+/// **Procedure.** On linear axes (mean squared displacement in mm² against lag in s), one
+/// ordinary least-squares line through the SDF points with lags in the short-term region
+/// `(short_min_s, short_max_s]` and another through those in the long-term region
+/// `[long_min_s, long_max_s]`; the critical point is where the two lines intersect,
+/// `Δt_c = (a_l - a_s) / (b_s - b_l)`, `y_c = a_s + b_s Δt_c`, and `D = b / 2` for each region.
+/// This is the classic analysis (Collins & De Luca 1993, Exp. Brain Res. 95:308-318: short-term
+/// up to about 1 s, long-term from about 2.5 s to 10 s). Unlike the free-breakpoint fit
+/// [`fit_sdf`], the regions do not move with the curve, so the critical point is not pulled to
+/// long lags by the noisy, often non-monotone long-lag part of a real recording's SDF: on the
+/// 24 shared trials it lies between 0.5 and 3.2 s (the free-breakpoint fit puts four young
+/// adults' eyes-open trials at 4.6 to 8.8 s), and on simulated runs with a clean plateau the
+/// two agree (0.98 against 0.89 s on the default scenario, seed 0).
+///
+/// The lines of the result cover their fitted regions, each extended to the critical time when
+/// that lies beyond the region (so that a figure draws them meeting); `sse_mm4` is the sum of
+/// both regions' squared residuals and `n_points` their number of points.
+///
+/// # Errors
+/// [`MetricsError::InvalidParameter`] naming `lags_s` / `msd_mm2` (as [`fit_sdf`]), a region
+/// bound (non-finite, negative, an empty or reversed region, the short-term region not before
+/// the long-term one, or fewer than 2 SDF points in a region: for example a record too short
+/// for lags of 2.5 s), or `msd_mm2` when the two lines are parallel or meet outside
+/// `(0, last lag]`, where there is no critical point.
+pub fn fit_sdf_regions(curve: &SdfCurve, regions: &SdfRegions) -> Result<SdfFit> {
+    let (t, y) = (&curve.lags_s, &curve.msd_mm2);
+    check_curve(t, y)?;
+    let r = regions;
+    for (name, v) in [
+        ("short_min_s", r.short_min_s),
+        ("short_max_s", r.short_max_s),
+        ("long_min_s", r.long_min_s),
+        ("long_max_s", r.long_max_s),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(name, v, "a finite lag >= 0 s"));
+        }
+    }
+    if r.short_max_s <= r.short_min_s {
+        return Err(invalid(
+            "short_max_s",
+            r.short_max_s,
+            format!("a lag > short_min_s = {} s", r.short_min_s),
+        ));
+    }
+    if r.long_min_s < r.short_max_s {
+        return Err(invalid(
+            "long_min_s",
+            r.long_min_s,
+            format!(
+                "a lag >= short_max_s = {} s (the regions must not overlap)",
+                r.short_max_s
+            ),
+        ));
+    }
+    if r.long_max_s <= r.long_min_s {
+        return Err(invalid(
+            "long_max_s",
+            r.long_max_s,
+            format!("a lag > long_min_s = {} s", r.long_min_s),
+        ));
+    }
+    // The lags are increasing, so each region is a contiguous index range. The same relative
+    // slack as the lag grid (`10 s / 0.01 s` is exactly lag 1000) keeps grid points on the
+    // bounds inside.
+    let slack = |b: f64| b * 1e-9;
+    let range = |lo_excl: Option<f64>, lo_incl: Option<f64>, hi: f64| {
+        let start = t
+            .iter()
+            .position(|&v| match (lo_excl, lo_incl) {
+                (Some(a), _) => v > a + slack(a),
+                (None, Some(a)) => v >= a - slack(a),
+                (None, None) => true,
+            })
+            .unwrap_or(t.len());
+        let end = t
+            .iter()
+            .rposition(|&v| v <= hi + slack(hi))
+            .map_or(0, |i| i + 1);
+        start..end.max(start)
+    };
+    let short = range(Some(r.short_min_s), None, r.short_max_s);
+    let long = range(None, Some(r.long_min_s), r.long_max_s);
+    let last = t.last().copied().unwrap_or(0.0);
+    for (name, value, idx) in [
+        ("short_max_s", r.short_max_s, &short),
+        ("long_min_s", r.long_min_s, &long),
+    ] {
+        if idx.len() < 2 {
+            return Err(invalid(
+                name,
+                value,
+                format!(
+                    "a region holding at least 2 SDF points (it holds {}; the SDF's lags reach {last} s)",
+                    idx.len()
+                ),
+            ));
+        }
+    }
+    let (st, sy) = (&t[short.clone()], &y[short]);
+    let (lt, ly) = (&t[long.clone()], &y[long]);
+    let (ms_t, ms_y, bs) = direct_line(st, sy);
+    let (ml_t, ml_y, bl) = direct_line(lt, ly);
+    let (a_s, a_l) = (ms_y - bs * ms_t, ml_y - bl * ml_t);
+    let tc = (a_l - a_s) / (bs - bl);
+    if !(tc.is_finite() && tc > 0.0 && tc <= last) {
+        return Err(invalid(
+            "msd_mm2",
+            format!(
+                "an SDF whose short-term line (slope {bs:.4} mm²/s) and long-term line (slope {bl:.4} mm²/s) meet at Δt = {tc:.4} s"
+            ),
+            format!("lines that intersect in (0, {last}] s, where the critical point lies"),
+        ));
+    }
+    let sse = |ts: &[f64], ys: &[f64], a: f64, b: f64| -> f64 {
+        ts.iter()
+            .zip(ys)
+            .map(|(&t, &y)| (y - a - b * t).powi(2))
+            .sum()
+    };
+    Ok(SdfFit {
+        critical_time_s: tc,
+        critical_msd_mm2: a_s + bs * tc,
+        d_short_mm2_s: bs / 2.0,
+        d_long_mm2_s: bl / 2.0,
+        short_term: FittedLine {
+            slope_mm2_s: bs,
+            intercept_mm2: a_s,
+            start_s: st[0],
+            end_s: st[st.len() - 1].max(tc),
+        },
+        long_term: FittedLine {
+            slope_mm2_s: bl,
+            intercept_mm2: a_l,
+            start_s: lt[0].min(tc),
+            end_s: lt[lt.len() - 1],
+        },
+        sse_mm4: sse(st, sy, a_s, bs) + sse(lt, ly, a_l, bl),
+        n_points: st.len() + lt.len(),
+    })
 }

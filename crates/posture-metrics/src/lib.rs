@@ -23,8 +23,12 @@
 //! * COP RMS is taken about the record's mean (the sway amplitude, independent of where the mean
 //!   COP lies in front of the ankle), not about zero.
 //! * SDF averages over all overlapping pairs available at each lag, see [`stabilogram_diffusion`].
-//! * The two-region fit is a continuous piecewise-linear least-squares fit with a free
-//!   breakpoint, solved exactly, see [`fit_sdf`].
+//! * The two-region fit (the project's one procedure, [`fit_sdf_default`], for simulated runs
+//!   and recordings alike) is the classic Collins & De Luca analysis: least-squares lines over
+//!   the fixed regions `(0, 1] s` and `[2.5, 10] s` on linear axes, and their intersection as
+//!   the critical point, see [`fit_sdf_regions`]. A continuous fit with a free breakpoint,
+//!   solved exactly, is available as [`fit_sdf`]; on real recordings its breakpoint wanders to
+//!   long lags, so it is not the default.
 //!
 //! This crate knows nothing of bodies: the same functions serve simulated runs and
 //! force-plate recordings.
@@ -48,7 +52,10 @@ pub use cop::{
     cop_axis_metrics, cop_metrics, mean_frequency_hz, mean_speed_mm_s, CopAxisMetrics, CopMetrics,
 };
 pub use error::{MetricsError, Result};
-pub use fit::{fit_sdf, FittedLine, SdfFit, SdfFitOptions, DEFAULT_MIN_POINTS_PER_REGION};
+pub use fit::{
+    fit_sdf, fit_sdf_default, fit_sdf_regions, FittedLine, SdfFit, SdfFitOptions, SdfRegions,
+    CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,
+};
 pub use planar::{
     f_quantile_2, planar_cop_metrics, prediction_ellipse_area_cm2, resultant_mean_frequency_hz,
     resultant_mean_speed_cm_s, PlanarCopMetrics,

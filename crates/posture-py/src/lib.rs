@@ -44,6 +44,7 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metrics::cop_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::sdf, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::fit_sdf, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::fit_sdf_regions, m)?)?;
     m.add_function(wrap_pyfunction!(analyze::analyze, m)?)?;
     m.add_function(wrap_pyfunction!(io::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_mcap, m)?)?;

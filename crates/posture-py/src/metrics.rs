@@ -1,7 +1,9 @@
 //! Posturography metrics of a user's own arrays: thin wrappers of `posture_model::metrics`.
 
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
-use posture_metrics::{self as metrics, SdfCurve, SdfFitOptions, DEFAULT_MIN_POINTS_PER_REGION};
+use posture_metrics::{
+    self as metrics, SdfCurve, SdfFitOptions, SdfRegions, DEFAULT_MIN_POINTS_PER_REGION,
+};
 use pyo3::prelude::*;
 
 use crate::convert::{count, series, to_py};
@@ -97,6 +99,10 @@ pub fn sdf<'py>(
 /// Two-region (short-term / long-term) straight-line fit of a stabilogram diffusion function
 /// with a free breakpoint, the critical point.
 ///
+/// This is not the procedure ``simulate`` and ``analyze`` report (that is
+/// :func:`fit_sdf_regions`, the classic fixed regions): on real recordings the free
+/// breakpoint wanders to long lags.
+///
 /// Args:
 ///     lags_s: lags, s, strictly increasing (as returned by :func:`sdf`).
 ///     msd_mm2: mean squared displacement, mm^2, same length.
@@ -147,6 +153,53 @@ pub fn fit_sdf<'py>(
     };
     let fit = py
         .allow_threads(|| metrics::fit_sdf(&curve, &options))
+        .map_err(metrics_err)?;
+    to_py(py, &fit)
+}
+
+/// The classic Collins & De Luca (1993) two-region fit of a stabilogram diffusion function: one
+/// least-squares line over the short-term lags ``(short_min, short_max]``, one over the
+/// long-term lags ``[long_min, long_max]`` (linear axes), and the critical point where they
+/// intersect. With the defaults this is the project's one SDF fit, the ``sdf`` object that
+/// :func:`simulate` and :func:`analyze` report.
+///
+/// Args:
+///     lags_s: lags, s, strictly increasing (as returned by :func:`sdf`).
+///     msd_mm2: mean squared displacement, mm^2, same length.
+///     short_min: lower end of the short-term region, s, exclusive (default 0).
+///     short_max: upper end of the short-term region, s (default 1).
+///     long_min: lower end of the long-term region, s (default 2.5).
+///     long_max: upper end of the long-term region, s (default 10; clipped to the last lag).
+///
+/// Returns:
+///     dict with the keys of :func:`fit_sdf`.
+///
+/// Raises:
+///     ValueError: mismatched or non-finite arrays, lags not increasing, a bad region (named),
+///         fewer than 2 points in a region, or lines that do not meet within the lags.
+#[pyfunction]
+#[pyo3(signature = (lags_s, msd_mm2, *, short_min = 0.0, short_max = metrics::CDL_SHORT_MAX_S, long_min = metrics::CDL_LONG_MIN_S, long_max = metrics::CDL_LONG_MAX_S))]
+pub fn fit_sdf_regions<'py>(
+    py: Python<'py>,
+    lags_s: PyArrayLike1<'py, f64, AllowTypeChange>,
+    msd_mm2: PyArrayLike1<'py, f64, AllowTypeChange>,
+    short_min: f64,
+    short_max: f64,
+    long_min: f64,
+    long_max: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let curve = SdfCurve {
+        lags_s: series(&lags_s),
+        msd_mm2: series(&msd_mm2),
+    };
+    let regions = SdfRegions {
+        short_min_s: short_min,
+        short_max_s: short_max,
+        long_min_s: long_min,
+        long_max_s: long_max,
+    };
+    let fit = py
+        .allow_threads(|| metrics::fit_sdf_regions(&curve, &regions))
         .map_err(metrics_err)?;
     to_py(py, &fit)
 }

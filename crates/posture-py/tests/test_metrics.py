@@ -77,3 +77,20 @@ def test_errors():
         posture.fit_sdf(np.arange(10.0), np.arange(10.0), min_points_per_region=-1)
     with pytest.raises((TypeError, ValueError)):
         posture.cop_metrics(np.zeros((3, 2)))
+
+
+def test_fit_sdf_regions_is_the_fit_simulate_reports():
+    # Exact two lines meeting at 1.7 s, between the classic regions (0, 1] and [2.5, 10] s.
+    lags = np.arange(1001) * 0.01
+    msd = np.where(lags <= 1.7, 30.0 + 20.0 * (lags - 1.7), 30.0 + 2.0 * (lags - 1.7))
+    fit = posture.fit_sdf_regions(lags, msd)
+    assert fit["critical_time_s"] == pytest.approx(1.7, abs=1e-9)
+    assert fit["d_short_mm2_s"] == pytest.approx(10.0, rel=1e-9)
+    assert fit["d_long_mm2_s"] == pytest.approx(1.0, rel=1e-9)
+    assert fit["n_points"] == 100 + 751
+    with pytest.raises(ValueError, match="long_min_s"):
+        posture.fit_sdf_regions(lags, msd, long_min=0.5)
+    # The simulated run's ``sdf`` is this fit of its own SDF curve.
+    r = posture.simulate(posture.Scenario(controller="lqr", duration=30.0), seed=1)
+    got = posture.fit_sdf_regions(r.sdf_lags_s, r.sdf_msd_mm2)
+    assert r.metrics["sdf"]["critical_time_s"] == pytest.approx(got["critical_time_s"], rel=1e-12)

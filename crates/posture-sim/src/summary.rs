@@ -1,8 +1,6 @@
 //! The summary of a run: falls, the predictability floor, metrics and solver statistics.
 
-use posture_metrics::{
-    self as metrics, CopAxisMetrics, JointMetrics, SdfCurve, SdfFit, SdfFitOptions,
-};
+use posture_metrics::{self as metrics, CopAxisMetrics, JointMetrics, SdfCurve, SdfFit};
 use posture_mpc::{Backend, ControlStatus};
 use serde::{Deserialize, Serialize};
 
@@ -174,10 +172,7 @@ impl Columns {
         let duration = self.cop.len() as f64 * dt_s;
         let max_lag = metrics::max_lag_for_record(duration);
         let (sdf, curve) = match metrics::stabilogram_diffusion(&self.cop, dt_s, max_lag) {
-            Ok(curve) => (
-                metrics::fit_sdf(&curve, &SdfFitOptions::default()).ok(),
-                Some(curve),
-            ),
+            Ok(curve) => (metrics::fit_sdf_default(&curve).ok(), Some(curve)),
             Err(_) => (None, None),
         };
         Ok((

@@ -158,7 +158,7 @@ pub fn analyze_recording(rec: &CopRecording) -> Result<TrialAnalysis> {
     let max_lag = posture_metrics::max_lag_for_record(rec.len() as f64 * dt);
     let sdf_ap = posture_metrics::stabilogram_diffusion(&rec.ap_m, dt, max_lag)
         .ok()
-        .and_then(|c| posture_metrics::fit_sdf(&c, &Default::default()).ok())
+        .and_then(|c| posture_metrics::fit_sdf_default(&c).ok())
         .map(|f| SdfSummary {
             critical_time_s: f.critical_time_s,
             critical_msd_mm2: f.critical_msd_mm2,

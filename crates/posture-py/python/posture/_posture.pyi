@@ -370,8 +370,23 @@ def fit_sdf(
     breakpoint_max: float | None = None,
     min_points_per_region: int = 3,
 ) -> dict[str, Any]:
-    """Two-region fit: ``critical_time_s``, ``critical_msd_mm2``, ``d_short_mm2_s``,
-    ``d_long_mm2_s``, ``short_term``, ``long_term``, ``sse_mm4``, ``n_points``."""
+    """Two-region fit with a free breakpoint: ``critical_time_s``, ``critical_msd_mm2``,
+    ``d_short_mm2_s``, ``d_long_mm2_s``, ``short_term``, ``long_term``, ``sse_mm4``,
+    ``n_points``. Not the fit ``simulate``/``analyze`` report: see :func:`fit_sdf_regions`."""
+
+def fit_sdf_regions(
+    lags_s: _ArrayLike,
+    msd_mm2: _ArrayLike,
+    *,
+    short_min: float = 0.0,
+    short_max: float = 1.0,
+    long_min: float = 2.5,
+    long_max: float = 10.0,
+) -> dict[str, Any]:
+    """The classic Collins & De Luca fit over fixed regions (short-term ``(short_min,
+    short_max]``, long-term ``[long_min, long_max]`` s), the critical point at the lines'
+    intersection: the ``sdf`` object of ``simulate`` and ``analyze``. Keys as :func:`fit_sdf`;
+    ValueError naming a bad region or array."""
 
 def write_mcap(result: SimulationResult, path: str | os.PathLike[str]) -> None:
     """Write the run to an MCAP file (the layout of ``posture-cli simulate --out``); complete or
