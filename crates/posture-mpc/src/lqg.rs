@@ -465,6 +465,37 @@ impl LqgDesign {
         worst
     }
 
+    /// The extended state of a body held still: angles `q` (rad), zero rates, activations
+    /// and every Padé state at their steady state for the constant command `u_hold`
+    /// (`M g L`): `a = u_hold`, `z_j = −A_d⁻¹ B_d u_hold_j`. The prediction to start the
+    /// runtime from when the command history before `t = 0` was `u_hold`.
+    ///
+    /// # Errors
+    /// [`MpcError::Singular`] if the Padé state matrix is singular (it never is: its poles
+    /// are in the open left half-plane).
+    pub fn held_state(&self, q: [f64; 2], u_hold: [f64; 2]) -> Result<DVector<f64>> {
+        let plant = &self.plant;
+        let mut x = DVector::zeros(plant.nx());
+        x[0] = q[0];
+        x[1] = q[1];
+        x[4] = u_hold[0];
+        x[5] = u_hold[1];
+        if let Some(p) = &plant.pade {
+            let lu = p.a.clone().lu();
+            for (j, &uj) in u_hold.iter().enumerate() {
+                let rhs = &p.b * (-uj);
+                let z = lu
+                    .solve(&rhs)
+                    .ok_or_else(|| MpcError::Singular("Pade state matrix".into()))?;
+                let off = 6 + j * p.order;
+                for k in 0..p.order {
+                    x[off + k] = z[k];
+                }
+            }
+        }
+        Ok(x)
+    }
+
     /// The discrete-time runtime at the SI sampling interval `dt_s`.
     ///
     /// # Errors
@@ -597,16 +628,9 @@ impl LqgController {
     }
 
     /// The command `u_c(k)` for the measurement `y(k)` (see the type docs for units and
-    /// indexing). Allocation-free.
-    ///
-    /// # Panics
-    /// When `y.len() != 5` (use [`LqgController::try_command`] for an error instead).
-    pub fn command(&mut self, y: &[f64]) -> [f64; 2] {
-        assert_eq!(
-            y.len(),
-            LQG_MEASUREMENTS,
-            "LQG measurement [theta1, theta2, theta1_dot, theta2_dot, ankle torque]"
-        );
+    /// indexing). Allocation-free. The fixed-size argument makes a wrong-length measurement
+    /// a compile error; [`LqgController::try_command`] takes a slice and checks it.
+    pub fn command(&mut self, y: &[f64; LQG_MEASUREMENTS]) -> [f64; 2] {
         // innovation = y − C_y x̂(k|k−1)
         for (i, &yi) in y.iter().enumerate() {
             self.innovation[i] = yi;
@@ -627,14 +651,42 @@ impl LqgController {
     /// # Errors
     /// [`MpcError::DimensionMismatch`] when `y.len() != 5`.
     pub fn try_command(&mut self, y: &[f64]) -> Result<[f64; 2]> {
-        if y.len() != LQG_MEASUREMENTS {
-            return Err(MpcError::DimensionMismatch {
+        let y: &[f64; LQG_MEASUREMENTS] =
+            y.try_into().map_err(|_| MpcError::DimensionMismatch {
                 what: "LQG measurement y".into(),
                 expected: format!("length {LQG_MEASUREMENTS}"),
                 got: format!("length {}", y.len()),
+            })?;
+        Ok(self.command(y))
+    }
+
+    /// Set the prediction `x̂(k|k−1)` used by the next call (extended state order, model
+    /// units), e.g. [`LqgDesign::held_state`] for a body held still before `t = 0`.
+    ///
+    /// # Errors
+    /// [`MpcError::DimensionMismatch`] when `x.len()` is not the model's state count;
+    /// [`MpcError::InvalidParameter`] for a non-finite entry.
+    pub fn set_prediction(&mut self, x: &[f64]) -> Result<()> {
+        if x.len() != self.nx() {
+            return Err(MpcError::DimensionMismatch {
+                what: "LQG initial prediction".into(),
+                expected: format!("length {}", self.nx()),
+                got: format!("length {}", x.len()),
             });
         }
-        Ok(self.command(y))
+        if let Some(v) = x.iter().find(|v| !v.is_finite()) {
+            return Err(invalid("LQG initial prediction", v, "finite entries"));
+        }
+        self.x_pred.copy_from_slice(x);
+        self.x_filt.copy_from_slice(x);
+        Ok(())
+    }
+
+    /// The observer gain in predictor form, `L = Ā M` (nx × 5): the estimation error of
+    /// `x̂(k+1|k)` evolves by `Ā − L C_y = Ā (I − M C_y)`, whose eigenvalues are
+    /// [`LqgController::observer_poles`].
+    pub fn predictor_gain(&self) -> DMatrix<f64> {
+        &self.ad * &self.filter_gain
     }
 
     /// Replace the last command in the observer's prediction by the command actually

@@ -412,7 +412,7 @@ fn discrete_lqg_from_an_initial_lean_decays_to_zero() {
     let mut norms = Vec::with_capacity(steps);
     for _ in 0..steps {
         let y = &p.c_meas * &x;
-        let u = ctrl.command(y.as_slice());
+        let u = ctrl.try_command(y.as_slice()).unwrap();
         let u = DVector::from_column_slice(&u);
         peak_cop = peak_cop.max(p.cop_deviation(&x, &u).abs());
         x = &ctrl.ad * &x + &ctrl.bd * &u;
