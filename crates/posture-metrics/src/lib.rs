@@ -35,6 +35,7 @@
 //! - [`psd`]: Welch's PSD as `scipy.signal.welch` computes it, and the mean frequency.
 //! - [`sdf`]: the stabilogram diffusion function.
 //! - [`fit`]: its two-region fit and the project's one SDF lag policy.
+//! - [`xcorr`]: normalized cross-correlation and the lag of its peak.
 
 pub mod cop;
 pub mod error;
@@ -43,6 +44,7 @@ pub mod planar;
 pub mod psd;
 pub mod sdf;
 pub mod sway;
+pub mod xcorr;
 
 pub use cop::{
     cop_axis_metrics, cop_metrics, mean_frequency_hz, mean_speed_mm_s, CopAxisMetrics, CopMetrics,
@@ -56,6 +58,7 @@ pub use planar::{
 pub use psd::{welch, Psd, WelchOptions};
 pub use sdf::{max_lag_for_record, stabilogram_diffusion, SdfCurve, DEFAULT_SDF_MAX_LAG_S};
 pub use sway::{joint_energy_j, joint_metrics, sd_deg, JointMetrics};
+pub use xcorr::{cross_correlation, cross_correlation_peak, CrossCorrelationPeak};
 
 /// Metres to millimetres.
 pub(crate) const MM_PER_M: f64 = 1e3;
