@@ -17,6 +17,11 @@
 //! 3. The controller issues `u_c(k)` for that state; it will act at step `k + n_a`.
 //! 4. The torque acting during step `k` is `u(k) = u_c(k - n_a)` (zero for `k < n_a`), plus the
 //!    torque noise when the process noise enters as torque.
+//!
+//!    With the LQG (`controller.kind = "lqg"`) steps 2-3 are the LQG's own observer on the
+//!    outputs (angles, rates, ankle torque), and `u_c(k - n_a)` drives the muscle
+//!    activation instead: `u(k)` is the activation `a(k)` plus the same additions, see
+//!    [`crate::lqg`].
 //! 5. The COP at step `k` is computed from `x(k)` and `u(k)` (linearized for the linear
 //!    plant, the foot balance of [`posture_model::cop`] for the nonlinear one); the step is
 //!    recorded; then the plant advances to `x(k+1)`, with the state noise added.
@@ -202,6 +207,13 @@ impl Estimator {
     }
 }
 
+/// The controller of a run: state feedback on the estimator's prediction, or the LQG on
+/// the outputs (with its own observer; the plant then applies the muscle activation).
+enum Control {
+    Feedback(Box<dyn posture_mpc::Controller>),
+    Lqg(Box<crate::lqg::LqgLoop>),
+}
+
 /// The plant being simulated.
 enum Plant {
     Linear,
@@ -231,7 +243,12 @@ pub fn run(
     scenario.validate()?;
     let (model, units) = discrete_model(scenario)?;
     let delays = scenario.delays()?;
-    let mut controller = crate::controllers::build(scenario, &model)?;
+    let lqg = scenario.controller.kind == crate::scenario::ControllerKind::Lqg;
+    let mut controller = if lqg {
+        None
+    } else {
+        Some(crate::controllers::build(scenario, &model)?)
+    };
     let body = &scenario.body;
     let plant = match scenario.plant.kind {
         PlantKind::Linear => Plant::Linear,
@@ -297,6 +314,14 @@ pub fn run(
     for _ in 0..=delays.n_s + delays.n_a {
         estimator.commanded(&u_hold);
     }
+    // The LQG (controller.kind = "lqg") runs on the outputs with its own observer, and the
+    // plant applies its activation (crate::lqg).
+    let mut control = match controller.take() {
+        Some(c) => Control::Feedback(c),
+        None => Control::Lqg(Box::new(crate::lqg::LqgLoop::new(
+            scenario, &model, &units, q0, u_hold,
+        )?)),
+    };
     // Ring of true states for the sensory delay (x(k - n_s) .. x(k - 1)).
     let mut past_states = DelayLine::new(delays.n_s, x_hist);
     // Ring of commands for the motor delay (u_c(k - n_a) .. u_c(k - 1)).
@@ -331,14 +356,34 @@ pub fn run(
         }
         let y = delayed + Vector4::from(w);
         // 2-3. Estimate and command.
-        let x_hat = estimator.update(&y)?;
-        let t0 = Instant::now();
-        let (u_c, mut status) = controller.command(&x_hat)?;
-        status.time_s = t0.elapsed().as_secs_f64();
-        estimator.commanded(&u_c);
+        let (x_hat, u_c, status) = match &mut control {
+            Control::Feedback(controller) => {
+                let x_hat = estimator.update(&y)?;
+                let t0 = Instant::now();
+                let (u_c, mut status) = controller.command(&x_hat)?;
+                status.time_s = t0.elapsed().as_secs_f64();
+                estimator.commanded(&u_c);
+                (x_hat, u_c, status)
+            }
+            Control::Lqg(l) => {
+                // The ankle-torque sensor's noise, drawn after the four state sensors'.
+                let w_torque = if scenario.noise.sensor_sigma > 0.0 {
+                    scenario.noise.sensor_sigma * normal(&mut rng)
+                } else {
+                    0.0
+                };
+                let t0 = Instant::now();
+                let (x_hat, u_c) = l.command(&y, w_torque);
+                (x_hat, u_c, ControlStatus::lqr(t0.elapsed().as_secs_f64()))
+            }
+        };
         summary_solver.add(&status);
         // 4. Acting torque.
         let mut u = pending.push(u_c);
+        if let Control::Lqg(l) = &mut control {
+            // The delayed command drives the activation; the muscles' torque acts now.
+            u = l.activation(u);
+        }
         let mut v = [0.0; 4];
         match scenario.noise.input {
             NoiseInput::State => {
@@ -397,9 +442,13 @@ pub fn run(
             break;
         }
         past_states.push(x);
-        x = match &plant {
-            Plant::Linear => model.step(&x, &u),
-            Plant::Nonlinear(p) => units.state_to_nd(&p.step(&x_si, &u_si)),
+        x = match (&plant, &mut control) {
+            (Plant::Linear, Control::Lqg(l)) => l.step_linear(&x, &u),
+            (Plant::Nonlinear(p), Control::Lqg(l)) => {
+                units.state_to_nd(&l.step_nonlinear(body, &units, &x_si, &u_si, p.dt, p.substeps))
+            }
+            (Plant::Linear, _) => model.step(&x, &u),
+            (Plant::Nonlinear(p), _) => units.state_to_nd(&p.step(&x_si, &u_si)),
         };
         if torque_noise {
             if torque_innovation > 0.0 {
@@ -434,7 +483,10 @@ pub fn run(
         truncated,
         metrics,
         sdf_curve,
-        solver: summary_solver.finish(controller.name()),
+        solver: summary_solver.finish(match &control {
+            Control::Feedback(c) => c.name(),
+            Control::Lqg(_) => "lqg",
+        }),
     })
 }
 

@@ -44,5 +44,13 @@ pub fn build(scenario: &Scenario, model: &DiscreteModel) -> Result<Box<dyn Contr
                 c.nqr,
             )?)
         }
+        ControllerKind::Lqg => {
+            return Err(crate::error::SimError::invalid(
+                "controller.kind",
+                "lqg",
+                "lqr or nqr: the LQG is output feedback with its own observer, not a feedback \
+                 on the predicted state; the closed loop runs it through crate::lqg",
+            ))
+        }
     })
 }

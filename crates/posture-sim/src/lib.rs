@@ -8,6 +8,9 @@
 //! - [`closed_loop`]: plant, noise, delayed measurement, estimator, controller; recorders and
 //!   the run summary with its metrics.
 //! - [`controllers`]: the controller registry (the one place a controller is added).
+//! - [`lqg`]: the second paper's LQG in the closed loop (design from a scenario, the
+//!   activation the plant applies, the measured ankle torque, the `mihelj2003` scenario).
+//! - [`poles`]: the poles of the LQR or LQG design by block, with the design matrices.
 //! - [`floor`]: the predictability floor (no causal controller sways less).
 //! - [`summary`]: what a run reports (falls, floor, metrics, solver statistics).
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
@@ -20,8 +23,10 @@ pub mod controllers;
 pub mod ensemble;
 pub mod error;
 pub mod floor;
+pub mod lqg;
 pub mod noise;
 pub mod overrides;
+pub mod poles;
 pub mod scenario;
 pub mod summary;
 

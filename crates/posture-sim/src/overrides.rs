@@ -60,6 +60,10 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Initial state `[θ1, θ2, θ̇1, θ̇2]`, rad and rad/s.
     pub initial_state: Option<[f64; 4]>,
+    /// LQG muscle activation time constant, s.
+    pub activation_tau: Option<f64>,
+    /// LQG Padé order of the delay model.
+    pub pade_order: Option<usize>,
 }
 
 impl Overrides {
@@ -92,6 +96,8 @@ impl Overrides {
         set(&mut s.estimator, &self.estimator);
         set(&mut s.seed, &self.seed);
         set(&mut s.initial_state, &self.initial_state);
+        set(&mut s.controller.activation_tau_s, &self.activation_tau);
+        set(&mut s.controller.pade_order, &self.pade_order);
         s.validate()
     }
 

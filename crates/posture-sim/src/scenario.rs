@@ -33,6 +33,10 @@ pub enum ControllerKind {
     Nqr,
     /// Infinite-horizon LQR with the quadratic COP cost.
     Lqr,
+    /// The second paper's continuous-time LQG (Mihelj, Munih & Ponikvar 2003): regulator
+    /// and Kalman-Bucy observer designed on the plant extended with the muscle activation
+    /// and a Padé approximation of the delay, run at `dt` (see [`crate::lqg`]).
+    Lqg,
 }
 
 /// Which state estimator.
@@ -146,6 +150,13 @@ pub struct ControllerSpec {
     pub nqr: NqrSettings,
     /// Settings of the Riccati solver (LQR gain, Kalman filter).
     pub riccati: RiccatiSettings,
+    /// Muscle activation time constant of the LQG, s (default 0.1; `kind = "lqg"` only):
+    /// the plant applies it between the delayed command and the joint torque, and the
+    /// LQG's design model has it.
+    pub activation_tau_s: f64,
+    /// Order of the Padé approximation of the delay in the LQG's design model (1..=10,
+    /// default 4; `kind = "lqg"` only). The plant always applies the true, pure delay.
+    pub pade_order: usize,
 }
 
 impl Default for ControllerSpec {
@@ -159,6 +170,8 @@ impl Default for ControllerSpec {
             horizon_s: 4.0,
             nqr: NqrSettings::default(),
             riccati: RiccatiSettings::default(),
+            activation_tau_s: posture_model::DEFAULT_ACTIVATION_TAU_S,
+            pade_order: posture_model::extended::DEFAULT_PADE_ORDER,
         }
     }
 }
@@ -277,7 +290,7 @@ impl Default for Scenario {
 }
 
 /// The built-in named scenarios, with what each is (`posture-cli scenarios`).
-pub const NAMED_SCENARIOS: [(&str, &str); 2] = [
+pub const NAMED_SCENARIOS: [(&str, &str); 3] = [
     (
         "young-adult",
         "the default: a young adult standing quietly (winter body, nonlinear plant, NQR, 0.1 s delays, noise calibrated to the shared recordings)",
@@ -285,6 +298,10 @@ pub const NAMED_SCENARIOS: [(&str, &str); 2] = [
     (
         "li2012",
         "the first paper's conditions: its printed body (Tables I-II), linear plant with the COP not checked against the foot, NQR q = 10, 0.1 s delays, noise 0.01, dt 0.01 s, 60 s",
+    ),
+    (
+        "mihelj2003",
+        "the second paper's conditions: its subject (mihelj2003 body), nonlinear plant, LQG with 0.1 s activation and a 4th-order Pade model of the 0.1 s processing (motor) delay, no sensory delay, small state noise 0.0006, dt 0.01 s, 60 s",
     ),
 ];
 
@@ -343,6 +360,7 @@ impl Scenario {
                 },
                 ..Self::default()
             }),
+            "mihelj2003" => Ok(crate::lqg::mihelj2003()),
             _ => Err(SimError::invalid(
                 "scenario",
                 name,
@@ -451,6 +469,7 @@ impl Scenario {
         }
         c.nqr.validate()?;
         c.riccati.validate()?;
+        crate::lqg::validate(self)?;
         Ok(())
     }
 
