@@ -43,6 +43,14 @@ pub enum Command {
     Analyze(crate::commands::analyze::AnalyzeArgs),
     /// List the built-in scenarios (`simulate --scenario NAME`).
     Scenarios,
+    /// Poles of the LQR or LQG design of a scenario (--controller lqr|lqg; default the
+    /// scenario's): open loop by block (pendulum, activation, delay), regulator, estimator
+    /// and closed loop in 1/s; with --json the design matrices; with --plot the second
+    /// paper's Figs. 3, 5 and 6 as SVG.
+    #[command(
+        after_help = "Examples:\n  posture-cli poles --scenario mihelj2003\n  posture-cli poles --scenario mihelj2003 --json > poles.json\n  posture-cli poles --scenario mihelj2003 --plot figs\n  posture-cli poles --controller lqr --body winter"
+    )]
+    Poles(Box<crate::commands::poles::PolesArgs>),
 }
 
 /// Arguments of `plot`.
@@ -129,7 +137,7 @@ pub struct SimulateArgs {
     /// Standard deviation of white noise on each delayed measurement (dimensionless). Default 0.
     #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
     pub sensor_noise: Option<f64>,
-    /// Controller: nqr (quartic COP MPC, default) or lqr.
+    /// Controller: nqr (quartic COP MPC, default), lqr or lqg (the second paper's).
     #[arg(long, value_name = "KIND")]
     pub controller: Option<ControllerArg>,
     /// COP weight q (dimensionless). Default 10.
@@ -196,6 +204,14 @@ pub struct SimulateArgs {
     /// as `posture-cli plot` does.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+    /// LQG: muscle activation time constant, s (the plant applies it; the design models it).
+    /// Default 0.1.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub activation_tau: Option<f64>,
+    /// LQG: order of the Pade approximation of the delay in the design model (1-10; the plant
+    /// applies the true delay). Default 4.
+    #[arg(long, value_name = "N")]
+    pub pade_order: Option<usize>,
 }
 
 /// `--controller`.
@@ -205,6 +221,9 @@ pub enum ControllerArg {
     Nqr,
     /// Infinite-horizon LQR with the quadratic COP cost.
     Lqr,
+    /// The second paper's continuous-time LQG (activation + Pade delay model, Kalman-Bucy
+    /// observer on angles, rates and ankle torque).
+    Lqg,
 }
 
 /// `--noise-input`.
@@ -239,6 +258,7 @@ impl From<ControllerArg> for ControllerKind {
         match v {
             ControllerArg::Nqr => Self::Nqr,
             ControllerArg::Lqr => Self::Lqr,
+            ControllerArg::Lqg => Self::Lqg,
         }
     }
 }

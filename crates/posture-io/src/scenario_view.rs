@@ -38,6 +38,10 @@ pub(crate) fn describe(s: &Scenario) -> String {
             s.controller.cop_power, s.controller.horizon_s
         ),
         ControllerKind::Lqr => "LQR".to_string(),
+        ControllerKind::Lqg => format!(
+            "LQG (activation {} s, Pade order {})",
+            s.controller.activation_tau_s, s.controller.pade_order
+        ),
     };
     let plant = if nonlinear_plant(s) {
         "nonlinear"

@@ -4,4 +4,5 @@
 pub mod analyze;
 pub mod linearize;
 pub mod plot;
+pub mod poles;
 pub mod simulate;

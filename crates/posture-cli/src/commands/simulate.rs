@@ -75,6 +75,8 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
         estimator: a.estimator.map(Into::into),
         seed: a.seed,
         initial_state,
+        activation_tau: a.activation_tau,
+        pade_order: a.pade_order,
     };
     overrides.apply(&mut s)?;
     Ok(s)

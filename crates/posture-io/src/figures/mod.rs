@@ -15,6 +15,7 @@
 //! like the full series).
 
 mod draw;
+pub mod poles;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,205 @@
+//! `posture-cli poles`: the JSON's design matrices reproduce its pole lists
+//! (`eig(A − BK) / time_unit_s` for the continuous LQG, `ln(eig(A − BK)) / (dt time_unit_s)`
+//! for the discrete LQR), the keys are the issue's, and `--plot` writes the three figures.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use nalgebra::{Complex, DMatrix};
+use serde_json::Value;
+
+/// Eigenvalues recomputed from the printed matrices (17 significant digits) agree with the
+/// reported ones to this relative accuracy (the eigenvalue problem is well conditioned for
+/// the simple poles; the fourfold Padé poles of the closed loop are not compared here).
+const EIG_TOL: f64 = 1e-7;
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
+}
+
+fn poles_json(args: &[&str]) -> Value {
+    let out = Command::new(bin())
+        .arg("poles")
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn mat(v: &Value) -> DMatrix<f64> {
+    let rows = v.as_array().unwrap();
+    let n = rows.len();
+    let m = rows[0].as_array().unwrap().len();
+    DMatrix::from_fn(n, m, |i, j| rows[i][j].as_f64().unwrap())
+}
+
+fn poles(v: &Value) -> Vec<Complex<f64>> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| Complex::new(p["re"].as_f64().unwrap(), p["im"].as_f64().unwrap()))
+        .collect()
+}
+
+/// Every pole of `a` has a partner in `b` (one-to-one, greedy by distance) within `tol`.
+fn same_set(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) {
+    assert_eq!(a.len(), b.len());
+    let mut used = vec![false; b.len()];
+    for z in a {
+        let (j, d) = b
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !used[*j])
+            .map(|(j, w)| (j, (z - w).norm()))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap();
+        assert!(d <= tol * z.norm().max(1.0), "{z} vs {}: {d}", b[j]);
+        used[j] = true;
+    }
+}
+
+#[test]
+fn lqg_json_reproduces_its_poles() {
+    let j = poles_json(&["--scenario", "mihelj2003"]);
+    for key in [
+        "open_loop",
+        "regulator",
+        "estimator",
+        "closed_loop",
+        "design",
+    ] {
+        assert!(j.get(key).is_some(), "missing {key}");
+    }
+    let d = &j["design"];
+    for key in [
+        "A",
+        "B",
+        "Rxx",
+        "Rxu",
+        "Ruu",
+        "K",
+        "L",
+        "C_meas",
+        "Sw",
+        "Sv",
+        "time_unit_s",
+    ] {
+        assert!(d.get(key).is_some(), "missing design.{key}");
+    }
+    assert_eq!(d["time_domain"], "continuous");
+    let (a, b, k, l, c) = (
+        mat(&d["A"]),
+        mat(&d["B"]),
+        mat(&d["K"]),
+        mat(&d["L"]),
+        mat(&d["C_meas"]),
+    );
+    assert_eq!((a.nrows(), b.ncols(), c.nrows()), (14, 2, 5));
+    let beta = d["time_unit_s"].as_f64().unwrap();
+    let reg: Vec<Complex<f64>> = (&a - &b * &k)
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z / beta)
+        .collect();
+    same_set(&reg, &poles(&j["regulator"]), EIG_TOL);
+    let est: Vec<Complex<f64>> = (&a - &l * &c)
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z / beta)
+        .collect();
+    same_set(&est, &poles(&j["estimator"]), EIG_TOL);
+    // Blocks and counts: 4 pendulum, 2 activation, 8 delay.
+    let count = |b: &str| {
+        j["open_loop"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["block"] == b)
+            .count()
+    };
+    assert_eq!(
+        (count("pendulum"), count("activation"), count("delay")),
+        (4, 2, 8)
+    );
+    assert_eq!(j["closed_loop"].as_array().unwrap().len(), 28);
+    assert!(j["separation_error"].as_f64().unwrap() < 1e-8);
+}
+
+#[test]
+fn lqr_json_reproduces_its_poles_through_the_log_map() {
+    let j = poles_json(&[
+        "--controller",
+        "lqr",
+        "--body",
+        "winter",
+        "--sensor-noise",
+        "0.001",
+    ]);
+    let d = &j["design"];
+    assert_eq!(d["time_domain"], "discrete");
+    let (a, b, k, l) = (mat(&d["A"]), mat(&d["B"]), mat(&d["K"]), mat(&d["L"]));
+    let dt = d["dt"].as_f64().unwrap() * d["time_unit_s"].as_f64().unwrap();
+    let reg: Vec<Complex<f64>> = (&a - &b * &k)
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.ln() / dt)
+        .collect();
+    same_set(&reg, &poles(&j["regulator"]), EIG_TOL);
+    let est: Vec<Complex<f64>> = (&a - &l)
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.ln() / dt)
+        .collect();
+    same_set(&est, &poles(&j["estimator"]), EIG_TOL);
+    assert_eq!(j["deadbeat"], 0);
+    // Exact measurements: the filter is deadbeat, its four poles are counted, not listed.
+    let j = poles_json(&["--controller", "lqr", "--body", "winter"]);
+    assert_eq!(j["deadbeat"], 8);
+    assert!(j["estimator"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn plot_writes_the_three_pole_maps_and_bad_input_exits_2() {
+    let dir = std::env::temp_dir().join(format!("posture-poles-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(bin())
+        .args(["poles", "--scenario", "mihelj2003", "--plot"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "fig3_open_loop.svg",
+        "fig5_regulator.svg",
+        "fig6_estimator.svg",
+    ] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.contains("activation"),
+            "{f}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    for (args, word) in [
+        (vec!["poles", "--pade-order", "0"], "pade_order"),
+        (vec!["poles", "--activation-tau", "-1"], "activation_tau"),
+        (vec!["poles", "--out", "x.mcap"], "--out"),
+    ] {
+        let out = Command::new(bin()).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(word),
+            "{args:?}"
+        );
+    }
+}
