@@ -18,6 +18,7 @@ mod convert;
 mod errors;
 mod io;
 mod linear;
+mod lqg;
 mod metrics;
 mod scenario;
 mod simulate;
@@ -48,5 +49,7 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(io::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::plot, m)?)?;
+    m.add_function(wrap_pyfunction!(lqg::lqg, m)?)?;
+    m.add_function(wrap_pyfunction!(lqg::care, m)?)?;
     Ok(())
 }

@@ -113,7 +113,8 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 ///     noise_input: ``"state"`` (default) or ``"torque"``.
 ///     sensor_noise: standard deviation of the white noise on each delayed dimensionless
 ///         measurement (default 0).
-///     controller: ``"nqr"`` (quartic-COP MPC, default) or ``"lqr"``.
+///     controller: ``"nqr"`` (quartic-COP MPC, default), ``"lqr"`` or ``"lqg"`` (the
+///         second paper's LQG; see ``activation_tau``, ``pade_order`` and :func:`lqg`).
 ///     q, r1, r2: COP, ankle-torque and hip-torque weights (dimensionless; 10, 1, 1).
 ///     cop_power: even power p of the NQR's COP cost (default 4).
 ///     horizon: NQR look-ahead, s (default 4; a multiple of ``dt``).
@@ -124,6 +125,10 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 ///     seed: seed of the noise generator (integer >= 0, default 0).
 ///     initial_state: ``[theta1, theta2, theta1_dot, theta2_dot]``, rad and rad/s
 ///         (default upright at rest).
+///     activation_tau: LQG muscle activation time constant, s (default 0.1; the plant
+///         applies it between the delayed command and the joint torque).
+///     pade_order: order of the LQG's Padé model of the delay (1-10, default 4; the plant
+///         applies the true delay).
 ///
 /// Raises:
 ///     ValueError: any invalid value; the message names the parameter (by its library
@@ -212,7 +217,7 @@ impl PyScenario {
     fn sensor_noise(&self) -> f64 {
         self.inner.noise.sensor_sigma
     }
-    /// ``"nqr"`` or ``"lqr"``.
+    /// ``"nqr"``, ``"lqr"`` or ``"lqg"``.
     #[getter]
     fn controller(&self) -> String {
         name_of(&self.inner.controller.kind)

@@ -77,7 +77,7 @@ class Body:
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
 _Noise = Literal["state", "torque"]
-_Controller = Literal["nqr", "lqr"]
+_Controller = Literal["nqr", "lqr", "lqg"]
 _Plant = Literal["linear", "nonlinear"]
 _Estimator = Literal["kalman", "exact"]
 
@@ -108,6 +108,8 @@ class _ScenarioKeywords(TypedDict, total=False):
     estimator: _Estimator | None
     seed: int | None
     initial_state: _ArrayLike | None
+    activation_tau: float | None
+    pade_order: int | None
 
 @final
 class Scenario:
@@ -319,6 +321,18 @@ def augmented_system(
 ) -> dict[str, Any]:
     """The explicit delay-augmented dimensionless system: ``A_z``, ``B_z``, ``C_meas``,
     ``c_cop``, ``d_cop``, ``E_z``, ``n_s``, ``n_a``, ``nz``."""
+
+def lqg(scenario: Scenario | None = None, **kwargs: Unpack[_ScenarioKeywords]) -> dict[str, Any]:
+    """The second paper's continuous LQG design of a scenario (default ``mihelj2003``):
+    dimensionless ``A``, ``B``, ``C_meas``, ``c_cop``, ``K``, ``P``, ``L``, ``Sigma``,
+    ``Rxx``, ``Rxu``, ``Ruu``, ``Sw``, ``Sv``, ``weights``, ``blocks``, ``time_unit_s``,
+    residuals, ``separation_error`` and ``poles`` (``open_loop``, ``regulator``,
+    ``estimator``: dicts block -> complex array in 1/s; ``closed_loop``: complex array)."""
+
+def care(
+    a: _ArrayLike, b: _ArrayLike, q: _ArrayLike, r: _ArrayLike, s: _ArrayLike | None = None
+) -> tuple[_F64, _F64, float]:
+    """CARE with optional cross term ``S``: ``(X, K, residual)``, ``K = R^-1 (B'X + S')``."""
 
 def simulate(scenario: Scenario | None = None, **kwargs: Unpack[_ScenarioKeywords]) -> SimulationResult:
     """Run one scenario (``kwargs``: :class:`Scenario` keywords); releases the GIL."""
