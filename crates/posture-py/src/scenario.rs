@@ -170,6 +170,16 @@ impl PyScenario {
         })
     }
 
+    /// A built-in named scenario (``posture-cli scenarios``: ``"young-adult"``,
+    /// ``"li2012"``, ``"mihelj2003"``). ValueError for an unknown name (the message lists
+    /// the names).
+    #[staticmethod]
+    fn named(name: &str) -> PyResult<Self> {
+        Ok(Self {
+            inner: Scenario::named(name).map_err(sim_err)?,
+        })
+    }
+
     /// All fields as TOML (loadable by :meth:`from_toml` and ``posture-cli simulate
     /// --scenario``).
     fn to_toml(&self) -> String {
@@ -277,6 +287,16 @@ impl PyScenario {
     fn initial_state(&self) -> (f64, f64, f64, f64) {
         let x = self.inner.initial_state;
         (x[0], x[1], x[2], x[3])
+    }
+    /// LQG muscle activation time constant, s.
+    #[getter]
+    fn activation_tau(&self) -> f64 {
+        self.inner.controller.activation_tau_s
+    }
+    /// Order of the LQG's Padé model of the delay.
+    #[getter]
+    fn pade_order(&self) -> usize {
+        self.inner.controller.pade_order
     }
     /// Number of simulated steps ``round(duration / dt)``.
     #[getter]

@@ -113,3 +113,14 @@ def test_scenario_lqg_closed_loop():
     assert not r.fell
     assert r.solver["controller"] == "lqg"
     assert r.angles.shape == (500, 2)
+
+
+def test_named_mihelj2003_is_the_lqg():
+    s = posture.Scenario.named("mihelj2003")
+    assert (s.controller, s.body.name, s.activation_tau, s.pade_order) == (
+        "lqg", "mihelj2003", 0.1, 4)
+    assert (s.sensory_delay, s.motor_delay) == (0.0, 0.1)
+    d = posture.lqg(s)
+    assert d["A"].shape == (14, 14)
+    with pytest.raises(ValueError, match="mihelj2003"):
+        posture.Scenario.named("nope")

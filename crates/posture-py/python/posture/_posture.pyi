@@ -122,6 +122,9 @@ class Scenario:
         """A validated copy with the given fields changed."""
     @staticmethod
     def from_toml(text: str) -> Scenario: ...
+    @staticmethod
+    def named(name: str) -> Scenario:
+        """A built-in scenario: ``"young-adult"``, ``"li2012"``, ``"mihelj2003"``."""
     def to_toml(self) -> str: ...
     def to_dict(self) -> dict[str, Any]:
         """The library's sections (``timing.dt_s``, ``delays.sensory_s``, ``noise.sigma``, ...),
@@ -168,6 +171,11 @@ class Scenario:
     @property
     def initial_state(self) -> tuple[float, float, float, float]:
         """rad, rad, rad/s, rad/s"""
+    @property
+    def activation_tau(self) -> float:
+        """s (LQG)"""
+    @property
+    def pade_order(self) -> int: ...
     @property
     def steps(self) -> int: ...
     @property
