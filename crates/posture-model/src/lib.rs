@@ -11,6 +11,8 @@
 //! - [`discrete`]: exact zero-order-hold discretization.
 //! - [`delay`]: sensory and motor delays (the one seconds-to-steps rule, the one ring buffer
 //!   [`DelayLine`]), the delay-augmented system, the delay predictor.
+//! - [`platform`]: a horizontally accelerating support surface (inertial forces, generalized
+//!   forces, its effect on the COP; nonlinear and linearized).
 //! - [`pade`], [`activation`], [`extended`]: the second paper's plant (Pade-approximated motor
 //!   delay, first-order muscle activation, double inverted pendulum) for the LQG.
 //!
@@ -29,6 +31,7 @@ pub mod extended;
 pub mod kinematics;
 pub mod linear;
 pub mod pade;
+pub mod platform;
 pub mod units;
 
 pub use activation::{Activation, DEFAULT_ACTIVATION_TAU_S};
