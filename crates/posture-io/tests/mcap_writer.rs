@@ -120,6 +120,7 @@ fn summary(steps: usize, truncated: bool) -> RunSummary {
             time_per_step_us: 0.0,
             max_time_per_step_us: 0.0,
         },
+        response: None,
     }
 }
 

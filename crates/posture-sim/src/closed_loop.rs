@@ -16,7 +16,12 @@
 //! 2. The estimator turns `y(k)` and the commands it knows into `x̂(k + n_a | k)`.
 //! 3. The controller issues `u_c(k)` for that state; it will act at step `k + n_a`.
 //! 4. The torque acting during step `k` is `u(k) = u_c(k - n_a)` (zero for `k < n_a`), plus the
-//!    torque noise when the process noise enters as torque.
+//!    torque noise when the process noise enters as torque, plus the `ankle` and `hip`
+//!    perturbations active at step `k` ([`crate::perturbation`]; the controller is not told).
+//!    A `platform` perturbation (support-surface acceleration `a`, held over the step) adds the
+//!    generalized forces of [`posture_model::platform`]: exact on the nonlinear plant (RK4 in
+//!    the foot's frame), the equivalent torque `-a Pᵀ` through `B` on the linear plant, and the
+//!    term `E a` in the linearized COP.
 //! 5. The COP at step `k` is computed from `x(k)` and `u(k)` (linearized for the linear
 //!    plant, the foot balance of [`posture_model::cop`] for the nonlinear one); the step is
 //!    recorded; then the plant advances to `x(k+1)`, with the state noise added.
@@ -78,7 +83,9 @@ pub struct StepRecord {
     pub measurement: [f64; 4],
     /// Command `u_c(k)` issued at step `k` (acts at `k + n_a`).
     pub command: [f64; 2],
-    /// Torque acting on the body during step `k` (delayed command plus torque noise).
+    /// Torque acting on the body during step `k` (delayed command plus torque noise plus any
+    /// active ankle and hip perturbations; a platform acceleration is not a joint torque and
+    /// is not included).
     pub torque: [f64; 2],
     /// COP of the simulated plant, m (linearized for the linear plant).
     pub cop_m: f64,
@@ -308,6 +315,15 @@ pub fn run(
         eta = Vector2::new(normal(&mut rng), normal(&mut rng)) * scenario.noise.sigma;
     }
 
+    // Perturbations: none in a default scenario, and then none of this runs, so that runs
+    // without perturbations are bit-identical to runs before perturbations existed.
+    let perturbations = &scenario.perturbation;
+    let perturbed = !perturbations.is_empty();
+    let platform_cop = if perturbed {
+        posture_model::platform::cop_platform_coefficient(body)
+    } else {
+        0.0
+    };
     let mut cols = Columns::with_capacity(n);
     let mut summary_solver = SolverAccumulator::default();
     let mut fell: Option<Fall> = None;
@@ -354,12 +370,26 @@ pub fn run(
                 u += eta;
             }
         }
+        let mut platform_a = 0.0;
+        if perturbed {
+            let pv = crate::perturbation::values_at(perturbations, t, scenario.timing.dt_s);
+            if pv[0] != 0.0 || pv[1] != 0.0 {
+                u += units.input_to_nd(&Vector2::new(pv[0], pv[1]));
+            }
+            platform_a = pv[2];
+        }
         // 5. COP, record, advance.
         let x_si = units.state_from_nd(&x);
         let u_si = units.input_from_nd(&u);
-        let cop_lin = units.cop_from_nd(model.cop_equilibrium + model.cop_deviation(&x, &u));
+        let mut cop_lin = units.cop_from_nd(model.cop_equilibrium + model.cop_deviation(&x, &u));
+        if platform_a != 0.0 {
+            cop_lin += platform_cop * platform_a;
+        }
         let cop_plant = match &plant {
             Plant::Linear => cop_lin,
+            Plant::Nonlinear(_) if platform_a != 0.0 => {
+                posture_model::platform::cop_foot_balance(body, &x_si, &u_si, platform_a)
+            }
             Plant::Nonlinear(_) => cop::cop_foot_balance(body, &x_si, &u_si),
         };
         let record = StepRecord {
@@ -398,7 +428,14 @@ pub fn run(
         }
         past_states.push(x);
         x = match &plant {
+            Plant::Linear if platform_a != 0.0 => {
+                let u_eq = posture_model::platform::equivalent_torque(body, platform_a);
+                model.step(&x, &(u + units.input_to_nd(&u_eq)))
+            }
             Plant::Linear => model.step(&x, &u),
+            Plant::Nonlinear(p) if platform_a != 0.0 => {
+                units.state_to_nd(&p.step_on_platform(&x_si, &u_si, platform_a))
+            }
             Plant::Nonlinear(p) => units.state_to_nd(&p.step(&x_si, &u_si)),
         };
         if torque_noise {
@@ -412,6 +449,11 @@ pub fn run(
     }
 
     let (metrics, sdf_curve) = cols.metrics(scenario.timing.dt_s)?;
+    let response = if perturbed {
+        Some(cols.responses(perturbations, body.cop_equilibrium(), scenario.timing.dt_s))
+    } else {
+        None
+    };
     let floor = crate::floor::predictability_floor(scenario)?;
     let verdict = match &fell {
         Some(f) if floor.max_deg() > SMALL_ANGLE_LIMIT_RAD.to_degrees() => {
@@ -435,6 +477,7 @@ pub fn run(
         metrics,
         sdf_curve,
         solver: summary_solver.finish(controller.name()),
+        response,
     })
 }
 

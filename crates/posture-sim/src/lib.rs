@@ -10,6 +10,9 @@
 //! - [`controllers`]: the controller registry (the one place a controller is added).
 //! - [`floor`]: the predictability floor (no causal controller sways less).
 //! - [`summary`]: what a run reports (falls, floor, metrics, solver statistics).
+//! - [`perturbation`]: pulses, steps, ramps and sines of joint torque or platform acceleration.
+//! - [`response`]: response metrics of a run with perturbations (peaks, settling, strategy).
+//! - [`sweep`]: perturbation-magnitude sweeps over controllers (the strategy curve).
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
 //!
 //! It depends on `posture-model` (physics), `posture-mpc` (controllers and estimators, which
@@ -22,8 +25,11 @@ pub mod error;
 pub mod floor;
 pub mod noise;
 pub mod overrides;
+pub mod perturbation;
+pub mod response;
 pub mod scenario;
 pub mod summary;
+pub mod sweep;
 
 pub use closed_loop::{
     run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Trajectory,
@@ -32,6 +38,7 @@ pub use ensemble::{run_ensemble, run_many, simulate_many, EnsembleStats};
 pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
+pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
     PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE, NAMED_SCENARIOS,

@@ -60,6 +60,8 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Initial state `[θ1, θ2, θ̇1, θ̇2]`, rad and rad/s.
     pub initial_state: Option<[f64; 4]>,
+    /// Perturbations: replace the scenario's list (see [`crate::perturbation`]).
+    pub perturbation: Option<Vec<crate::perturbation::Perturbation>>,
 }
 
 impl Overrides {
@@ -92,6 +94,7 @@ impl Overrides {
         set(&mut s.estimator, &self.estimator);
         set(&mut s.seed, &self.seed);
         set(&mut s.initial_state, &self.initial_state);
+        set(&mut s.perturbation, &self.perturbation);
         s.validate()
     }
 

@@ -219,6 +219,12 @@ impl Default for PlantSpec {
 /// [plant]
 /// kind = "nonlinear"
 /// base_of_support = "check"
+/// [[perturbation]]           # optional, repeatable (crate::perturbation)
+/// kind = "pulse"
+/// channel = "ankle"
+/// magnitude = 30.0
+/// start_s = 1.0
+/// duration_s = 0.2
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -245,6 +251,10 @@ pub struct Scenario {
     pub controller: ControllerSpec,
     /// The simulated plant.
     pub plant: PlantSpec,
+    /// Deterministic perturbations (`[[perturbation]]` tables, see [`crate::perturbation`]);
+    /// none by default, and then absent from the TOML and JSON forms.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub perturbation: Vec<crate::perturbation::Perturbation>,
 }
 
 /// The default scenario's process-noise level (state noise, the paper's `||ε||` at 0.1 s).
@@ -272,6 +282,7 @@ impl Default for Scenario {
             },
             controller: ControllerSpec::default(),
             plant: PlantSpec::default(),
+            perturbation: Vec::new(),
         }
     }
 }
@@ -451,6 +462,7 @@ impl Scenario {
         }
         c.nqr.validate()?;
         c.riccati.validate()?;
+        crate::perturbation::validate_all(&self.perturbation, dt)?;
         Ok(())
     }
 

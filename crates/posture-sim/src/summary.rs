@@ -106,6 +106,10 @@ pub struct RunSummary {
     pub sdf_curve: Option<SdfCurve>,
     /// Solver statistics.
     pub solver: SolverStats,
+    /// Response metrics, one per perturbation of the scenario (absent when it has none; see
+    /// [`crate::response`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub response: Option<Vec<crate::response::PerturbationResponse>>,
 }
 
 /// The columns the summary metrics need.
@@ -136,6 +140,22 @@ impl Columns {
         self.u1.push(u[0]);
         self.u2.push(u[1]);
         self.cop.push(cop);
+    }
+    /// Response metrics of each perturbation over the samples kept (those before a fall).
+    pub(crate) fn responses(
+        &self,
+        perturbations: &[crate::perturbation::Perturbation],
+        cop_rest_m: f64,
+        dt_s: f64,
+    ) -> Vec<crate::response::PerturbationResponse> {
+        crate::response::responses(
+            perturbations,
+            &self.th1,
+            &self.th2,
+            &self.cop,
+            cop_rest_m,
+            dt_s,
+        )
     }
     pub(crate) fn metrics(&self, dt_s: f64) -> Result<(Metrics, Option<SdfCurve>)> {
         if self.cop.is_empty() {
