@@ -47,6 +47,8 @@ EXPECTED_TOPICS = {
     "/solver": "posture.SolverStatus",
     "/body": "foxglove.SceneUpdate",
 }
+# Only in files of runs with perturbations (the scenario's `perturbation` list is not empty).
+PERTURBATION_TOPIC = ("/perturbation", "posture.Perturbation")
 
 
 class CheckError(Exception):
@@ -86,9 +88,16 @@ def check_file(path: Path, expect_truncated: bool | None = None) -> str:
         summary = reader.get_summary()
         if summary is None or summary.statistics is None:
             raise CheckError("no summary section with statistics")
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        if "posture.run" not in metadata or "posture.summary" not in metadata:
+            raise CheckError(f"metadata records {sorted(metadata)} (want posture.run, posture.summary)")
+        scenario = json.loads(metadata["posture.run"].get("scenario") or "{}")
+        expected = dict(EXPECTED_TOPICS)
+        if scenario.get("perturbation"):
+            expected[PERTURBATION_TOPIC[0]] = PERTURBATION_TOPIC[1]
         topics = {c.topic: c for c in summary.channels.values()}
-        if set(topics) != set(EXPECTED_TOPICS):
-            raise CheckError(f"channels {sorted(topics)} != {sorted(EXPECTED_TOPICS)}")
+        if set(topics) != set(expected):
+            raise CheckError(f"channels {sorted(topics)} != {sorted(expected)}")
         validators = {}
         for cid, channel in summary.channels.items():
             schema = summary.schemas.get(channel.schema_id)
@@ -99,7 +108,7 @@ def check_file(path: Path, expect_truncated: bool | None = None) -> str:
                     f"{channel.topic}: schema encoding {schema.encoding!r}, message encoding "
                     f"{channel.message_encoding!r} (want 'jsonschema', 'json')"
                 )
-            if schema.name != EXPECTED_TOPICS[channel.topic]:
+            if schema.name != expected[channel.topic]:
                 raise CheckError(f"{channel.topic}: schema {schema.name!r}")
             doc = json.loads(schema.data)
             cls = jsonschema.validators.validator_for(doc)
@@ -109,9 +118,6 @@ def check_file(path: Path, expect_truncated: bool | None = None) -> str:
             if ci.compression not in ("zstd", "lz4"):
                 raise CheckError(f"chunk at {ci.chunk_start_offset} is not compressed ({ci.compression!r})")
 
-        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-        if "posture.run" not in metadata or "posture.summary" not in metadata:
-            raise CheckError(f"metadata records {sorted(metadata)} (want posture.run, posture.summary)")
         run = metadata["posture.run"]
         for key in ("scenario", "tool_version", "git_revision"):
             if not run.get(key):
@@ -153,7 +159,7 @@ def check_file(path: Path, expect_truncated: bool | None = None) -> str:
             last_time[channel.topic] = message.log_time
             counts[channel.topic] += 1
         steps = run_summary["steps"]
-        for topic in EXPECTED_TOPICS:
+        for topic in expected:
             if counts[topic] != steps:
                 raise CheckError(f"{topic}: {counts[topic]} messages, summary says {steps} steps")
         if summary.statistics.message_count != sum(counts.values()):
@@ -171,6 +177,8 @@ def simulate(binary: str, workdir: Path) -> list[tuple[Path, bool]]:
         "nqr.mcap": ["--duration", "2", "--horizon", "1", "--noise", "0.02"],
         "nonlinear.mcap": ["--controller", "lqr", "--plant", "nonlinear", "--noise-input", "torque",
                            "--sensor-noise", "0.001", "--duration", "3", "--initial-state", "0.02,0,0,0"],
+        "perturbed.mcap": ["--controller", "lqr", "--plant", "nonlinear", "--duration", "3",
+                           "--perturb", "ankle:pulse:30:1:0.2", "--perturb", "platform:sine:0.5:1.5:1:2"],
     }
     out = []
     for name, args in runs.items():

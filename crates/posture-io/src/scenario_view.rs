@@ -12,6 +12,16 @@ pub(crate) fn body(s: &Scenario) -> &Body {
     &s.body
 }
 
+/// The run's perturbations (empty for most runs).
+pub(crate) fn perturbations(s: &Scenario) -> &[posture_sim::Perturbation] {
+    &s.perturbation
+}
+
+/// Simulated duration, s.
+pub(crate) fn duration_s(s: &Scenario) -> f64 {
+    s.timing.duration_s
+}
+
 /// Sampling interval, s.
 pub(crate) fn dt_s(s: &Scenario) -> f64 {
     s.timing.dt_s

@@ -13,8 +13,10 @@ const BLUE_: RGBColor = RGBColor(31, 90, 190);
 const GREEN_: RGBColor = RGBColor(20, 140, 70);
 const RED_: RGBColor = RGBColor(205, 30, 30);
 const GREY_: RGBColor = RGBColor(120, 120, 120);
+/// Fill of the intervals in which a perturbation acts.
+const SHADE_: RGBColor = RGBColor(255, 200, 120);
 
-fn pe<E: std::fmt::Display>(e: E) -> IoError {
+pub(super) fn pe<E: std::fmt::Display>(e: E) -> IoError {
     IoError::Figure(e.to_string())
 }
 
@@ -49,7 +51,7 @@ fn envelope(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Axis range covering all finite values, padded by 5 % (1 unit either side if flat).
-fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
+pub(super) fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
         for &v in s.iter().filter(|v| v.is_finite()) {
@@ -68,21 +70,23 @@ fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-struct Line<'a> {
-    label: String,
-    color: RGBColor,
-    xs: &'a [f64],
-    ys: &'a [f64],
-    dashed: bool,
+pub(super) struct Line<'a> {
+    pub(super) label: String,
+    pub(super) color: RGBColor,
+    pub(super) xs: &'a [f64],
+    pub(super) ys: &'a [f64],
+    pub(super) dashed: bool,
 }
 
-/// One time-series panel.
-fn time_panel<DB: DrawingBackend>(
+/// One time-series panel; `shade` are time intervals (s) drawn as light bands behind the
+/// lines (where perturbations act).
+pub(super) fn time_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     caption: &str,
     y_desc: &str,
     t_end: f64,
     lines: &[Line<'_>],
+    shade: &[(f64, f64)],
 ) -> Result<()> {
     let (y0, y1) = range_of(lines.iter().map(|l| l.ys));
     let mut chart = ChartBuilder::on(area)
@@ -101,6 +105,17 @@ fn time_panel<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(pe)?;
+    for &(a, b) in shade {
+        let (a, b) = (a.max(0.0), b.min(t_end));
+        if b > a {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a, y0), (b, y1)],
+                    SHADE_.mix(0.45).filled(),
+                )))
+                .map_err(pe)?;
+        }
+    }
     for l in lines {
         let pts = envelope(l.xs, l.ys);
         let style = ShapeStyle::from(&l.color).stroke_width(if l.dashed { 1 } else { 2 });
@@ -204,7 +219,14 @@ pub(super) fn cop_figure(d: &PlotData) -> Result<String> {
         });
     }
     with_root(SIZE_ONE, d, "Centre of pressure (cf. Fig. 4)", |area| {
-        time_panel(area, &caption, "COP (mm, anterior +)", t_end(d), &lines)
+        time_panel(
+            area,
+            &caption,
+            "COP (mm, anterior +)",
+            t_end(d),
+            &lines,
+            &d.perturbed,
+        )
     })
 }
 
@@ -253,6 +275,7 @@ fn two_panels(
                     ys,
                     dashed: false,
                 }],
+                &d.perturbed,
             )?;
         }
         Ok(())

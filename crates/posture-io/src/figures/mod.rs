@@ -12,9 +12,12 @@
 //! No numerics here: the SDF curve and its fit are the run summary's (`posture_sim`), as are
 //! the rms and range in the subtitles. Long runs are drawn from a min/max envelope of at most
 //! [`MAX_DRAWN_POINTS`] points per line (every sample's extreme is kept, so the figure looks
-//! like the full series).
+//! like the full series). The intervals in which a perturbation acts are shaded on the time
+//! courses (from its start to the end of its window; to the end of the run for a `step` or
+//! `ramp`, which stay on). [`sweep`] draws perturbation sweeps.
 
 mod draw;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
@@ -59,6 +62,8 @@ struct PlotData {
     sdf: Option<SdfCurve>,
     /// Its two-region fit (the summary's).
     sdf_fit: Option<SdfFit>,
+    /// Time intervals (s) in which a perturbation acts, shaded.
+    perturbed: Vec<(f64, f64)>,
 }
 
 impl PlotData {
@@ -77,8 +82,28 @@ impl PlotData {
             summary: Some(run.summary.clone()),
             sdf: run.summary.sdf_curve.clone(),
             sdf_fit: run.summary.metrics.sdf,
+            perturbed: active_intervals(
+                scenario_view::perturbations(&run.scenario),
+                scenario_view::duration_s(&run.scenario),
+            ),
         }
     }
+}
+
+/// The intervals `(from, to)` in s in which `perturbations` act, for shading: the window of a
+/// `pulse` or `sine`, from the start to `run_end_s` for a `step` or `ramp`.
+pub fn active_intervals(
+    perturbations: &[posture_sim::Perturbation],
+    run_end_s: f64,
+) -> Vec<(f64, f64)> {
+    use posture_sim::PerturbationKind as K;
+    perturbations
+        .iter()
+        .map(|p| match p.kind {
+            K::Pulse | K::Sine => (p.start_s, p.end_s()),
+            K::Step | K::Ramp => (p.start_s, run_end_s.max(p.end_s())),
+        })
+        .collect()
 }
 
 /// The figures of `run`, rendered: `(file name, SVG text)`, in the order of [`FIGURES`].
@@ -104,11 +129,11 @@ pub struct Staged {
 
 impl Staged {
     /// Write every figure under a temporary name in `dir` (created if missing).
-    pub fn write(dir: &Path, figures: &[(&'static str, String)]) -> Result<Self> {
+    pub fn write<N: AsRef<str>>(dir: &Path, figures: &[(N, String)]) -> Result<Self> {
         std::fs::create_dir_all(dir).map_err(|e| IoError::write("create the directory", dir, e))?;
         let mut files = Vec::new();
         for (name, svg) in figures {
-            let path = dir.join(name);
+            let path = dir.join(name.as_ref());
             let mut f = AtomicFile::create(&path)?;
             std::io::Write::write_all(&mut f, svg.as_bytes())
                 .map_err(|e| IoError::write("write", &path, e))?;

@@ -18,6 +18,7 @@
 //! | `/noise`       | `posture.Noise`        | process and sensor noise drawn (dimensionless)                  |
 //! | `/solver`      | `posture.SolverStatus` | backend, iterations, decrement, fell back, wall-clock time      |
 //! | `/body`        | `foxglove.SceneUpdate` | stick figure for Foxglove's 3D panel (frame `world`)            |
+//! | `/perturbation` | `posture.Perturbation` | ankle and hip torque (N m) and platform acceleration (m/s²) perturbations acting, and whether one is active; only in files of runs with perturbations |
 //!
 //! The `posture.*` schemas are derived from the message types of [`schema`] (`schemars`); the
 //! `/body` schema is Foxglove's published `foxglove.SceneUpdate` (see [`scene`]).
@@ -53,7 +54,10 @@ pub const TOPIC_NOISE: &str = "/noise";
 pub const TOPIC_SOLVER: &str = "/solver";
 /// Topic of the stick figure (`foxglove.SceneUpdate`).
 pub const TOPIC_BODY: &str = "/body";
-/// Every topic, in the order the messages of one step are written.
+/// Topic of the perturbations acting (only in files of runs with perturbations, written after
+/// the [`TOPICS`] of each step).
+pub const TOPIC_PERTURBATION: &str = "/perturbation";
+/// Every topic of every file, in the order the messages of one step are written.
 pub const TOPICS: [&str; 8] = [
     TOPIC_STATE,
     TOPIC_ESTIMATE,

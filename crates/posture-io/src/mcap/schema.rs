@@ -204,3 +204,22 @@ pub struct SolverMsg {
     /// Wall-clock time of the controller call, s (not simulated time; 0 in deterministic golden files)
     pub time_s: f64,
 }
+
+/// Deterministic perturbations acting during step k (the sums over the scenario's
+/// perturbations per channel; only in files of runs with perturbations)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PerturbationMsg {
+    /// Step index k
+    pub k: u64,
+    /// Simulated time k dt, s
+    pub t_s: f64,
+    /// Ankle torque perturbation acting during step k (included in the applied ankle torque), N m
+    pub ankle_nm: f64,
+    /// Hip torque perturbation acting during step k (included in the applied hip torque), N m
+    pub hip_nm: f64,
+    /// Support-surface (platform) acceleration during step k, m/s^2, positive anterior
+    pub platform_m_s2: f64,
+    /// Whether step k is inside the window of any perturbation
+    pub active: bool,
+}

@@ -13,12 +13,13 @@ use serde::Serialize;
 
 use super::scene::{scene_update, scene_update_schema, SCENE_UPDATE_SCHEMA_NAME};
 use super::schema::{
-    schema_of, CopMsg, NoiseMsg, ProcessEnters, SolverMsg, StateMsg, TorqueMsg, ESTIMATE_DESC,
-    MEASUREMENT_DESC, STATE_DESC,
+    schema_of, CopMsg, NoiseMsg, PerturbationMsg, ProcessEnters, SolverMsg, StateMsg, TorqueMsg,
+    ESTIMATE_DESC, MEASUREMENT_DESC, STATE_DESC,
 };
 use super::{
     time_ns, McapOptions, Provenance, METADATA_RUN, METADATA_SUMMARY, TOPIC_BODY, TOPIC_COP,
-    TOPIC_ESTIMATE, TOPIC_MEASUREMENT, TOPIC_NOISE, TOPIC_SOLVER, TOPIC_STATE, TOPIC_TORQUE, UNITS,
+    TOPIC_ESTIMATE, TOPIC_MEASUREMENT, TOPIC_NOISE, TOPIC_PERTURBATION, TOPIC_SOLVER, TOPIC_STATE,
+    TOPIC_TORQUE, UNITS,
 };
 use crate::atomic::AtomicFile;
 use crate::error::{IoError, Result};
@@ -37,6 +38,13 @@ struct Channels {
     body: u16,
 }
 
+/// The `/perturbation` channel of a run with perturbations.
+struct PerturbationChannel {
+    id: u16,
+    perturbations: Vec<posture_sim::Perturbation>,
+    dt_s: f64,
+}
+
 /// Streams a run into an MCAP file (the layout of [`crate::mcap`]).
 pub struct McapRecorder<W: Write + Seek> {
     writer: Writer<W>,
@@ -45,6 +53,7 @@ pub struct McapRecorder<W: Write + Seek> {
     noise_enters: ProcessEnters,
     options: McapOptions,
     buf: Vec<u8>,
+    perturbation: Option<PerturbationChannel>,
 }
 
 /// The writer options used for every file.
@@ -116,6 +125,20 @@ impl<W: Write + Seek> McapRecorder<W> {
             )?,
             body: add(TOPIC_BODY, SCENE_UPDATE_SCHEMA_NAME, scene_update_schema())?,
         };
+        let perturbations = scenario_view::perturbations(scenario);
+        let perturbation = if perturbations.is_empty() {
+            None
+        } else {
+            Some(PerturbationChannel {
+                id: add(
+                    TOPIC_PERTURBATION,
+                    "posture.Perturbation",
+                    schema_of::<PerturbationMsg>("posture.Perturbation", None),
+                )?,
+                perturbations: perturbations.to_vec(),
+                dt_s: scenario_view::dt_s(scenario),
+            })
+        };
         let mut meta = BTreeMap::new();
         meta.insert("tool".to_string(), provenance.tool.clone());
         meta.insert("tool_version".to_string(), provenance.tool_version.clone());
@@ -134,6 +157,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             noise_enters: scenario_view::noise_enters(scenario),
             options,
             buf: Vec::with_capacity(4096),
+            perturbation,
         })
     }
 
@@ -152,7 +176,7 @@ impl<W: Write + Seek> McapRecorder<W> {
         Ok(())
     }
 
-    /// Write the eight messages of one step.
+    /// Write the eight messages of one step (nine in a run with perturbations).
     pub fn write_step(&mut self, r: &StepRecord) -> Result<()> {
         check_finite(r)?;
         let k = r.k as u64;
@@ -206,6 +230,19 @@ impl<W: Write + Seek> McapRecorder<W> {
         self.put(solver, r, &msg)?;
         let scene = scene_update(&self.body, r);
         self.put(body, r, &scene)?;
+        if let Some(p) = &self.perturbation {
+            let v = posture_sim::perturbation::values_at(&p.perturbations, t_s, p.dt_s);
+            let msg = PerturbationMsg {
+                k,
+                t_s,
+                ankle_nm: v[0],
+                hip_nm: v[1],
+                platform_m_s2: v[2],
+                active: p.perturbations.iter().any(|q| q.active_at(t_s, p.dt_s)),
+            };
+            let id = p.id;
+            self.put(id, r, &msg)?;
+        }
         Ok(())
     }
 
