@@ -43,6 +43,11 @@ pub enum Command {
     Analyze(crate::commands::analyze::AnalyzeArgs),
     /// List the built-in scenarios (`simulate --scenario NAME`).
     Scenarios,
+    /// Sweep a perturbation's magnitude for several controllers and print the strategy table
+    /// (peak ankle and hip angles, COP excursion, hip/ankle ratio, falls). Takes the scenario
+    /// flags of `simulate`; `--duration` is the perturbation's, `--run-duration` the run's.
+    #[command(after_help = crate::commands::perturb::EXAMPLES)]
+    Perturb(Box<crate::commands::perturb::PerturbArgs>),
 }
 
 /// Arguments of `plot`.
@@ -196,6 +201,12 @@ pub struct SimulateArgs {
     /// as `posture-cli plot` does.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+    /// A deterministic perturbation CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]
+    /// (channel ankle|hip (N m) or platform (support acceleration, m/s^2); kind
+    /// pulse|step|ramp|sine, FREQ_HZ for a sine), e.g. ankle:pulse:30:1.0:0.2. Repeatable;
+    /// replaces the scenario file's [[perturbation]] tables. The summary then has `response`.
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
+    pub perturb: Vec<String>,
 }
 
 /// `--controller`.

@@ -16,7 +16,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use crate::args::{Cli, Command};
-use crate::commands::{analyze, linearize, plot, simulate};
+use crate::commands::{analyze, linearize, perturb, plot, simulate};
 
 /// An error caused by the user's input (exit code 2), as opposed to a runtime failure.
 #[derive(Debug, thiserror::Error)]
@@ -73,6 +73,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Analyze(a) => analyze::run(&a),
+        Command::Perturb(a) => perturb::run(&a),
     }
 }
 

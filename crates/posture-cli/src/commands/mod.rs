@@ -3,5 +3,6 @@
 
 pub mod analyze;
 pub mod linearize;
+pub mod perturb;
 pub mod plot;
 pub mod simulate;

@@ -75,9 +75,22 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
         estimator: a.estimator.map(Into::into),
         seed: a.seed,
         initial_state,
+        perturbation: perturbations(&a.perturb)?,
     };
     overrides.apply(&mut s)?;
     Ok(s)
+}
+
+/// The `--perturb` flags (`None` when there are none, keeping the scenario's own).
+fn perturbations(specs: &[String]) -> anyhow::Result<Option<Vec<posture_sim::Perturbation>>> {
+    if specs.is_empty() {
+        return Ok(None);
+    }
+    let mut v = Vec::with_capacity(specs.len());
+    for s in specs {
+        v.push(s.parse::<posture_sim::Perturbation>()?);
+    }
+    Ok(Some(v))
 }
 
 /// Validate everything that does not need the simulation, before any file is created.
@@ -425,6 +438,29 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
             o,
             "Warning: an angle left the small-angle range of the linear model at t = {t:.2} s"
         );
+    }
+    if let Some(resp) = &s.response {
+        let _ = writeln!(
+            o,
+            "Responses (peaks of the deviation from the pre-perturbation mean; settling: both joints back within max(2x noise band, 2% of peak))"
+        );
+        for r in resp {
+            let settle = r.settling_time_s.map_or_else(
+                || "not settled".to_string(),
+                |t| format!("settled after {t:.2} s"),
+            );
+            let _ = writeln!(
+                o,
+                "  {}: ankle {:.4} deg at +{:.2} s, hip {:.4} deg at +{:.2} s, COP {:.2} mm, hip/ankle {:.3}, {settle}",
+                r.perturbation,
+                r.peak_ankle_deg,
+                r.time_to_peak_ankle_s,
+                r.peak_hip_deg,
+                r.time_to_peak_hip_s,
+                r.peak_cop_mm,
+                r.hip_ankle_ratio
+            );
+        }
     }
     let v = &s.solver;
     let _ = writeln!(
