@@ -51,6 +51,11 @@ pub enum Command {
         after_help = "Examples:\n  posture-cli poles --scenario mihelj2003\n  posture-cli poles --scenario mihelj2003 --json > poles.json\n  posture-cli poles --scenario mihelj2003 --plot figs\n  posture-cli poles --controller lqr --body winter"
     )]
     Poles(Box<crate::commands::poles::PolesArgs>),
+    /// Sweep a perturbation's magnitude for several controllers and print the strategy table
+    /// (peak ankle and hip angles, COP excursion, hip/ankle ratio, falls). Takes the scenario
+    /// flags of `simulate`; `--duration` is the perturbation's, `--run-duration` the run's.
+    #[command(after_help = crate::commands::perturb::EXAMPLES)]
+    Perturb(Box<crate::commands::perturb::PerturbArgs>),
 }
 
 /// Arguments of `plot`.
@@ -212,6 +217,12 @@ pub struct SimulateArgs {
     /// applies the true delay). Default 4.
     #[arg(long, value_name = "N")]
     pub pade_order: Option<usize>,
+    /// A deterministic perturbation CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]
+    /// (channel ankle|hip (N m) or platform (support acceleration, m/s^2); kind
+    /// pulse|step|ramp|sine, FREQ_HZ for a sine), e.g. ankle:pulse:30:1.0:0.2. Repeatable;
+    /// replaces the scenario file's [[perturbation]] tables. The summary then has `response`.
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
+    pub perturb: Vec<String>,
 }
 
 /// `--controller`.

@@ -16,7 +16,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use crate::args::{Cli, Command};
-use crate::commands::{analyze, linearize, plot, poles, simulate};
+use crate::commands::{analyze, linearize, perturb, plot, poles, simulate};
 
 /// An error caused by the user's input (exit code 2), as opposed to a runtime failure.
 #[derive(Debug, thiserror::Error)]
@@ -74,6 +74,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Analyze(a) => analyze::run(&a),
         Command::Poles(a) => poles::run(&a),
+        Command::Perturb(a) => perturb::run(&a),
     }
 }
 

@@ -13,6 +13,9 @@
 //! - [`poles`]: the poles of the LQR or LQG design by block, with the design matrices.
 //! - [`floor`]: the predictability floor (no causal controller sways less).
 //! - [`summary`]: what a run reports (falls, floor, metrics, solver statistics).
+//! - [`perturbation`]: pulses, steps, ramps and sines of joint torque or platform acceleration.
+//! - [`response`]: response metrics of a run with perturbations (peaks, settling, strategy).
+//! - [`sweep`]: perturbation-magnitude sweeps over controllers (the strategy curve).
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
 //!
 //! It depends on `posture-model` (physics), `posture-mpc` (controllers and estimators, which
@@ -27,8 +30,11 @@ pub mod lqg;
 pub mod noise;
 pub mod overrides;
 pub mod poles;
+pub mod perturbation;
+pub mod response;
 pub mod scenario;
 pub mod summary;
+pub mod sweep;
 
 pub use closed_loop::{
     run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Tee,
@@ -40,6 +46,7 @@ pub use ensemble::{
 pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
+pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
     PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE, NAMED_SCENARIOS,

@@ -43,7 +43,6 @@
 
 use nalgebra::{Matrix4x2, Matrix6, Matrix6x2, Vector2, Vector4, Vector6};
 
-use posture_model::dynamics::derivative;
 use posture_model::{
     DelayLine, DiscreteModel, ExtendedPlant, ExtendedSettings, LinearModel, Units, MAX_PADE_ORDER,
 };
@@ -237,16 +236,22 @@ impl LqgLoop {
     }
 
     /// Advance the nonlinear plant (SI) one step of `dt_s` with `substeps` RK4 substeps;
-    /// `u_si` the torque at the start of the step (N m), `units` to convert the activation.
+    /// `u_si` the torque at the start of the step (N m), `units` to convert the activation,
+    /// `platform_a` the support-surface acceleration held over the step (m/s², 0 for none:
+    /// [`posture_model::platform::derivative`] is then the plain rigid-body derivative).
     pub(crate) fn step_nonlinear(
         &mut self,
         body: &posture_model::Body,
         units: &Units,
         x_si: &Vector4<f64>,
         u_si: &Vector2<f64>,
+        platform_a: f64,
         dt_s: f64,
         substeps: usize,
     ) -> Vector4<f64> {
+        let derivative = |x: &Vector4<f64>, u: &Vector2<f64>| {
+            posture_model::platform::derivative(body, x, u, platform_a)
+        };
         let a0 = units.input_from_nd(&self.act);
         let ud = units.input_from_nd(&self.u_delayed);
         let direct = u_si - a0;
@@ -258,10 +263,10 @@ impl LqgLoop {
         for i in 0..n {
             let t = i as f64 * h;
             let (u0, um, u1) = (torque(t), torque(t + 0.5 * h), torque(t + h));
-            let k1 = derivative(body, &x, &u0);
-            let k2 = derivative(body, &(x + k1 * (0.5 * h)), &um);
-            let k3 = derivative(body, &(x + k2 * (0.5 * h)), &um);
-            let k4 = derivative(body, &(x + k3 * h), &u1);
+            let k1 = derivative(&x, &u0);
+            let k2 = derivative(&(x + k1 * (0.5 * h)), &um);
+            let k3 = derivative(&(x + k2 * (0.5 * h)), &um);
+            let k4 = derivative(&(x + k3 * h), &u1);
             x += (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (h / 6.0);
         }
         self.advance_activation();

@@ -64,6 +64,8 @@ pub struct Overrides {
     pub activation_tau: Option<f64>,
     /// LQG Padé order of the delay model.
     pub pade_order: Option<usize>,
+    /// Perturbations: replace the scenario's list (see [`crate::perturbation`]).
+    pub perturbation: Option<Vec<crate::perturbation::Perturbation>>,
 }
 
 impl Overrides {
@@ -98,6 +100,7 @@ impl Overrides {
         set(&mut s.initial_state, &self.initial_state);
         set(&mut s.controller.activation_tau_s, &self.activation_tau);
         set(&mut s.controller.pade_order, &self.pade_order);
+        set(&mut s.perturbation, &self.perturbation);
         s.validate()
     }
 

@@ -3,6 +3,7 @@
 
 pub mod analyze;
 pub mod linearize;
+pub mod perturb;
 pub mod plot;
 pub mod poles;
 pub mod simulate;
