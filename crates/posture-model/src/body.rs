@@ -14,7 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ModelError, Result};
+use crate::error::{ModelError, Num, Result};
 
 /// One rigid segment above the foot.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -110,6 +110,25 @@ pub const PRESETS: [&str; 3] = ["li2012", "winter", "mihelj2003"];
 
 /// Standard gravity, m/s² (the first paper's Table II uses 9.81).
 pub const GRAVITY: f64 = 9.81;
+
+/// Range of a body's height `L` accepted by [`Body::validate`], m: a small child to well above
+/// the tallest person recorded (2.72 m). Outside it the model is not a standing human.
+pub const HEIGHT_RANGE_M: (f64, f64) = (0.3, 3.0);
+
+/// Range of the gravitational acceleration accepted by [`Body::validate`], m/s²: from below the
+/// Moon's (1.62) to about four times Jupiter's surface gravity.
+pub const GRAVITY_RANGE_M_S2: (f64, f64) = (0.1, 100.0);
+
+/// Range of the mass of the leg or the trunk accepted by [`Body::validate`], kg (the feet may
+/// weigh 0 up to the upper limit). The upper limit is above the heaviest person recorded
+/// (about 635 kg); the lower keeps the torque unit `M g L` far from underflow.
+pub const SEGMENT_MASS_RANGE_KG: (f64, f64) = (0.1, 700.0);
+
+/// Shortest leg or trunk accepted by [`Body::validate`], m.
+pub const MIN_SEGMENT_LENGTH_M: f64 = 0.05;
+
+/// Longest body name accepted by [`Body::validate`], in characters.
+pub const MAX_NAME_CHARS: usize = 200;
 
 // Winter, D. A. (2009). Biomechanics and Motor Control of Human Movement, 4th ed., Wiley.
 // Table 4.1 (segment mass / total mass, centre of mass / segment length from the proximal end,
@@ -355,7 +374,7 @@ impl Body {
             if v.is_finite() {
                 Ok(())
             } else {
-                Err(ModelError::invalid(name, v, "a finite number"))
+                Err(ModelError::invalid(name, Num(v), "a finite number"))
             }
         }
         fn positive(name: &str, v: f64, unit: &str) -> Result<()> {
@@ -363,7 +382,7 @@ impl Body {
             if v > 0.0 {
                 Ok(())
             } else {
-                Err(ModelError::invalid(name, v, format!("> 0 {unit}")))
+                Err(ModelError::invalid(name, Num(v), format!("> 0 {unit}")))
             }
         }
         fn non_negative(name: &str, v: f64, unit: &str) -> Result<()> {
@@ -371,16 +390,69 @@ impl Body {
             if v >= 0.0 {
                 Ok(())
             } else {
-                Err(ModelError::invalid(name, v, format!(">= 0 {unit}")))
+                Err(ModelError::invalid(name, Num(v), format!(">= 0 {unit}")))
             }
         }
-        positive("height", self.height, "m")?;
-        positive("gravity", self.gravity, "m/s^2")?;
+        fn within(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str, why: &str) -> Result<()> {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(ModelError::invalid(
+                    name,
+                    Num(v),
+                    format!("a number in [{}, {}] {unit} ({why})", Num(lo), Num(hi)),
+                ))
+            }
+        }
+        if self.name.chars().count() > MAX_NAME_CHARS {
+            return Err(ModelError::invalid(
+                "name",
+                format!("<{} characters>", self.name.chars().count()),
+                format!("at most {MAX_NAME_CHARS} characters"),
+            ));
+        }
+        within(
+            "height",
+            self.height,
+            HEIGHT_RANGE_M,
+            "m",
+            "a standing human",
+        )?;
+        within(
+            "gravity",
+            self.gravity,
+            GRAVITY_RANGE_M_S2,
+            "m/s^2",
+            "below the Moon's to above Jupiter's",
+        )?;
         for (seg, s) in [("leg", &self.leg), ("trunk", &self.trunk)] {
-            positive(&format!("{seg}.mass"), s.mass, "kg")?;
-            positive(&format!("{seg}.length"), s.length, "m")?;
+            within(
+                &format!("{seg}.mass"),
+                s.mass,
+                SEGMENT_MASS_RANGE_KG,
+                "kg",
+                "a human segment",
+            )?;
+            within(
+                &format!("{seg}.length"),
+                s.length,
+                (MIN_SEGMENT_LENGTH_M, HEIGHT_RANGE_M.1),
+                "m",
+                "a human segment",
+            )?;
             positive(&format!("{seg}.com"), s.com, "m")?;
             non_negative(&format!("{seg}.inertia"), s.inertia, "kg m^2")?;
+            let most = s.mass * s.length * s.length;
+            if s.inertia > most {
+                return Err(ModelError::invalid(
+                    format!("{seg}.inertia"),
+                    Num(s.inertia),
+                    format!(
+                        "<= {seg}.mass x {seg}.length^2 = {} kg m^2 (no mass distribution on the segment has more)",
+                        Num(most)
+                    ),
+                ));
+            }
             if s.com > s.length {
                 return Err(ModelError::invalid(
                     format!("{seg}.com"),
@@ -393,11 +465,30 @@ impl Body {
             }
         }
         let f = &self.foot;
-        non_negative("foot.mass", f.mass, "kg")?;
+        within(
+            "foot.mass",
+            f.mass,
+            (0.0, SEGMENT_MASS_RANGE_KG.1),
+            "kg",
+            "human feet",
+        )?;
         positive("foot.ankle_height", f.ankle_height, "m")?;
         finite("foot.com_x", f.com_x)?;
-        finite("foot.heel_x", f.heel_x)?;
-        finite("foot.toe_x", f.toe_x)?;
+        let reach = (-self.height, self.height);
+        within(
+            "foot.heel_x",
+            f.heel_x,
+            reach,
+            "m",
+            "a foot no longer than the body is tall",
+        )?;
+        within(
+            "foot.toe_x",
+            f.toe_x,
+            reach,
+            "m",
+            "a foot no longer than the body is tall",
+        )?;
         if f.heel_x >= 0.0 {
             return Err(ModelError::invalid(
                 "foot.heel_x",

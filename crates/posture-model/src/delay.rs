@@ -48,6 +48,21 @@ pub use line::DelayLine;
 /// round-off of decimal inputs such as `0.3 / 0.1`).
 pub const DELAY_STEP_TOLERANCE: f64 = 1e-9;
 
+/// Longest sensory or motor delay accepted, s ([`delay_steps`]): human loop delays are
+/// 0.05-0.3 s each way; two seconds is far beyond any of them and bounds the memory of the
+/// delay lines and predictors.
+pub const MAX_DELAY_S: f64 = 2.0;
+
+/// Most steps one delay may span ([`delay_steps`]): [`MAX_DELAY_S`] at a 0.1 ms sampling
+/// interval. The ring buffers and the predictor's command history are this long at most.
+pub const MAX_DELAY_STEPS: usize = 20_000;
+
+/// Largest dimension of the explicit delay-augmented system [`DelaySteps::augment_checked`]
+/// builds: its matrices are dense, `nz x nz` (2 MB at 500; 0.3 s delays each way at dt = 0.005 s need 364), and the dense LQR design on it
+/// costs `O(nz^3)` per Riccati iteration. The closed loop never builds it (it uses the
+/// predictor); this bounds the reference formulation offered to tests and Python.
+pub const MAX_AUGMENTED_DIM: usize = 500;
+
 /// Delays in whole sampling intervals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct DelaySteps {
@@ -79,15 +94,37 @@ pub fn delay_steps(name: &str, delay_s: f64, dt_s: f64) -> Result<usize> {
         return Err(ModelError::invalid("dt", dt_s, "a finite number > 0 s"));
     }
     if !(delay_s.is_finite() && delay_s >= 0.0) {
-        return Err(ModelError::invalid(name, delay_s, "a finite number >= 0 s"));
+        return Err(ModelError::invalid(
+            name,
+            crate::Num(delay_s),
+            "a finite number >= 0 s",
+        ));
     }
-    whole_steps(delay_s, dt_s).map_err(|n| ModelError::DelayNotMultiple {
+    if delay_s > MAX_DELAY_S {
+        return Err(ModelError::invalid(
+            name,
+            crate::Num(delay_s),
+            format!("a number of seconds in [0, {MAX_DELAY_S}] (human delays are 0.05-0.3 s)"),
+        ));
+    }
+    let n = whole_steps(delay_s, dt_s).map_err(|n| ModelError::DelayNotMultiple {
         name: name.into(),
         value_s: delay_s,
         dt_s,
         below_s: n.floor() * dt_s,
         above_s: n.ceil() * dt_s,
-    })
+    })?;
+    if n > MAX_DELAY_STEPS {
+        return Err(ModelError::invalid(
+            name,
+            crate::Num(delay_s),
+            format!(
+                "at most {MAX_DELAY_STEPS} steps of dt = {} s",
+                crate::Num(dt_s)
+            ),
+        ));
+    }
+    Ok(n)
 }
 
 /// The explicit delay-augmented system (see the module docs).
@@ -138,6 +175,22 @@ impl DelaySteps {
     /// Index of the first component of `u_c(k - n_a)` (the oldest command) in `z`.
     pub fn command_offset(&self) -> usize {
         4 * (self.n_s + 1)
+    }
+
+    /// [`DelaySteps::augment`], refusing (before any allocation) an augmented state larger
+    /// than [`MAX_AUGMENTED_DIM`]; the error names the delays.
+    pub fn augment_checked(&self, model: &DiscreteModel) -> Result<AugmentedSystem> {
+        let nz = self.augmented_dim();
+        if nz > MAX_AUGMENTED_DIM {
+            return Err(ModelError::invalid(
+                "sensory_delay, motor_delay",
+                format!("{} and {} steps", self.n_s, self.n_a),
+                format!(
+                    "delays whose augmented state 4 (n_s + 1) + 2 n_a = {nz} is at most {MAX_AUGMENTED_DIM} (shorter delays or a longer dt)"
+                ),
+            ));
+        }
+        Ok(self.augment(model))
     }
 
     /// Build the explicit augmented matrices for `model`.

@@ -39,16 +39,59 @@ pub struct DiscreteModel {
     pub units: UnitSystem,
 }
 
+/// Shortest sampling interval accepted, s ([`check_dt_s`]): 10 µs, far below any
+/// physiological time scale; shorter ones only multiply the work (and underflow the tests of
+/// whole steps).
+pub const MIN_DT_S: f64 = 1e-5;
+
+/// Longest sampling interval accepted, s ([`check_dt_s`]): the body's fastest unstable pole
+/// (about 16 1/s for the printed `li2012` body) grows `e^16` over one second; much longer
+/// intervals overflow the matrix exponential.
+pub const MAX_DT_S: f64 = 1.0;
+
+/// A sampling interval in seconds must lie in `[MIN_DT_S, MAX_DT_S]`; the error names `name`.
+pub fn check_dt_s(name: &str, dt_s: f64) -> Result<()> {
+    if dt_s.is_finite() && (MIN_DT_S..=MAX_DT_S).contains(&dt_s) {
+        Ok(())
+    } else {
+        Err(ModelError::invalid(
+            name,
+            crate::Num(dt_s),
+            format!(
+                "a number of seconds in [{}, {}]",
+                crate::Num(MIN_DT_S),
+                MAX_DT_S
+            ),
+        ))
+    }
+}
+
 impl LinearModel {
-    /// Exact ZOH discretization with sampling interval `dt` (in the model's time unit).
+    /// Exact ZOH discretization with sampling interval `dt` (in the model's time unit). A
+    /// discretization that overflows (an interval far too long for the model's unstable
+    /// poles) is an error naming `dt`.
     pub fn discretize(&self, dt: f64) -> Result<DiscreteModel> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(ModelError::invalid("dt", dt, "a finite number > 0"));
+        }
+        if !(self.a.iter().chain(self.b.iter())).all(|v| v.is_finite()) {
+            return Err(ModelError::invalid(
+                "model",
+                "non-finite matrices",
+                "a finite linear model",
+            ));
         }
         let mut blk = SMatrix::<f64, 6, 6>::zeros();
         blk.fixed_view_mut::<4, 4>(0, 0).copy_from(&(self.a * dt));
         blk.fixed_view_mut::<4, 2>(0, 4).copy_from(&(self.b * dt));
         let e = blk.exp();
+        if !e.iter().all(|v| v.is_finite()) {
+            return Err(ModelError::invalid(
+                "dt",
+                dt,
+                "an interval over which the zero-order hold stays finite (shorter)",
+            ));
+        }
         Ok(DiscreteModel {
             dt,
             a: e.fixed_view::<4, 4>(0, 0).into_owned(),
@@ -65,15 +108,9 @@ impl DiscreteModel {
     /// The dimensionless ZOH model of `body` (the form every controller works with) at the SI
     /// sampling interval `dt_s` (s): linearize, convert to the first paper's units, and
     /// discretize with `dt_s / β`. Also returns the units, for converting back.
-    /// A bad `dt_s` is an error naming `dt` with the value in seconds.
+    /// A `dt_s` outside `[MIN_DT_S, MAX_DT_S]` is an error naming `dt` with the value in seconds.
     pub fn dimensionless(body: &crate::Body, dt_s: f64) -> Result<(Self, crate::Units)> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(ModelError::invalid(
-                "dt",
-                dt_s,
-                "a finite number of seconds > 0",
-            ));
-        }
+        check_dt_s("dt", dt_s)?;
         let units = crate::Units::of(body);
         let model = LinearModel::linearize(body)?
             .nondimensional(&units)?

@@ -33,10 +33,15 @@ pub mod units;
 
 pub use activation::{Activation, DEFAULT_ACTIVATION_TAU_S};
 pub use body::{Body, Foot, JointLimits, Segment, PRESETS};
+pub use body::{
+    GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_NAME_CHARS, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
+};
 pub use delay::{delay_steps, whole_steps, AugmentedSystem, DelayLine, DelaySteps};
+pub use delay::{MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS};
+pub use discrete::{check_dt_s, MAX_DT_S, MIN_DT_S};
 pub use discrete::DiscreteModel;
 pub use dynamics::{Input, NonlinearPlant, State};
-pub use error::{ModelError, Result};
+pub use error::{compact, fmt_num, ModelError, Num, Result};
 pub use extended::{ExtendedPlant, ExtendedSettings, StateBlock};
 pub use linear::{LinearModel, Mode};
 pub use pade::{pade_coefficients, Pade, MAX_PADE_ORDER};

@@ -90,6 +90,15 @@ impl LinearModel {
         let cq = -(f.ankle_height / mg) * p * k;
         let c = RowVector4::new(cq[0], cq[1], 0.0, 0.0);
         let d = -(f.ankle_height / mg) * p * minv - RowVector2::new(1.0 / mg, 0.0);
+        // A validated body gives finite matrices; this guards every caller (eigenvalue
+        // routines iterate forever on a non-finite matrix).
+        if !(a.iter().chain(b.iter()).chain(c.iter()).chain(d.iter())).all(|v| v.is_finite()) {
+            return Err(ModelError::invalid(
+                "body",
+                body.name.escape_debug(),
+                "a body whose linearization is finite (its masses, lengths and inertias are too extreme)",
+            ));
+        }
         Ok(Self {
             a,
             b,
@@ -147,6 +156,11 @@ impl LinearModel {
 
     /// Open-loop eigenvalues (poles) of `A`, sorted by decreasing real part, then imaginary.
     pub fn poles(&self) -> Vec<Complex<f64>> {
+        // Never hand a non-finite matrix to the iterative eigenvalue routine (it does not
+        // terminate); such a model has no meaningful poles.
+        if !self.a.iter().all(|v| v.is_finite()) {
+            return vec![Complex::new(f64::NAN, f64::NAN); 4];
+        }
         let mut p: Vec<Complex<f64>> = self.a.complex_eigenvalues().iter().copied().collect();
         p.sort_by(|x, y| y.re.total_cmp(&x.re).then(y.im.total_cmp(&x.im)));
         p
