@@ -27,6 +27,7 @@ pub use lqg::{
     TaggedPole,
 };
 pub use lqr::{DenseLqrDesign, Lqr, LqrDesign, LqrWeights};
+pub use lqr::{check_weights, MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
 pub use nqr::{Nqr, NqrSettings, NqrSolution, NqrSolver, NqrStatus, NqrWeights};
 pub use riccati::{CareSolution, DareSolution, DareSolutionFixed, RiccatiSettings};
 

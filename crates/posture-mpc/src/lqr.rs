@@ -48,6 +48,45 @@ use crate::controller::{ControlStatus, Controller};
 use crate::error::{MpcError, Result};
 use crate::riccati::{solve_dare, solve_dare_fixed, spectral_radius, RiccatiSettings};
 
+/// Largest COP weight `q` accepted (LQR and NQR; dimensionless): the default is 10, and
+/// beyond this the Riccati equations are so badly scaled that their solutions are noise.
+pub const MAX_COP_WEIGHT: f64 = 1e6;
+
+/// Range of the torque weights `r1`, `r2` accepted (LQR and NQR; dimensionless): the
+/// default is 1; outside it `R` is numerically singular or the torques are weightless
+/// relative to any COP weight in range.
+pub const TORQUE_WEIGHT_RANGE: (f64, f64) = (1e-6, 1e6);
+
+/// The weight checks shared by [`LqrWeights`] and the NQR's weights: the error names the
+/// weight (`q`, `r1`, `r2`), its value and the valid range.
+pub fn check_weights(q: f64, r1: f64, r2: f64) -> Result<()> {
+    if !(q.is_finite() && (0.0..=MAX_COP_WEIGHT).contains(&q)) {
+        return Err(MpcError::InvalidParameter {
+            name: "q".into(),
+            value: posture_model::compact(q.to_string()),
+            valid: format!(
+                "a number in [0, {}] (COP weight)",
+                posture_model::Num(MAX_COP_WEIGHT)
+            ),
+        });
+    }
+    let (lo, hi) = TORQUE_WEIGHT_RANGE;
+    for (name, v) in [("r1", r1), ("r2", r2)] {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(MpcError::InvalidParameter {
+                name: name.into(),
+                value: posture_model::compact(v.to_string()),
+                valid: format!(
+                    "a number in [{}, {}] (torque weight)",
+                    posture_model::Num(lo),
+                    posture_model::Num(hi)
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// LQR weights of the stage cost `q COP² + r1 u1² + r2 u2²` (dimensionless units).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -81,28 +120,13 @@ impl LqrWeights {
         Ok(w)
     }
 
-    /// Checks `q ≥ 0`, `r1 > 0`, `r2 > 0`, all finite.
+    /// Checks `q` in `[0, MAX_COP_WEIGHT]`, `r1`, `r2` in [`TORQUE_WEIGHT_RANGE`]
+    /// ([`check_weights`]).
     ///
     /// # Errors
     /// [`MpcError::InvalidParameter`] naming the first offending weight.
     pub fn validate(&self) -> Result<()> {
-        if !(self.q.is_finite() && self.q >= 0.0) {
-            return Err(MpcError::InvalidParameter {
-                name: "q".into(),
-                value: self.q.to_string(),
-                valid: "a finite number >= 0 (COP weight)".into(),
-            });
-        }
-        for (name, v) in [("r1", self.r1), ("r2", self.r2)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(MpcError::InvalidParameter {
-                    name: name.into(),
-                    value: v.to_string(),
-                    valid: "a finite number > 0 (torque weight)".into(),
-                });
-            }
-        }
-        Ok(())
+        check_weights(self.q, self.r1, self.r2)
     }
 
     /// `(Q, N, R)` of the 4-state problem for the COP map `COP = c x + d u`:

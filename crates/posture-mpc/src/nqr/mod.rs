@@ -60,6 +60,7 @@ use nalgebra::{Matrix2x4, Vector2, Vector4};
 use posture_model::{DiscreteModel, UnitSystem};
 
 pub use problem::{horizon_steps, NqrWeights, DEFAULT_HORIZON_S, HORIZON_STEP_TOLERANCE};
+pub use problem::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
 pub use settings::{FallbackSettings, LineSearchSettings, NewtonSettings, NqrSettings};
 pub use solution::{ClarabelReport, NewtonOutcome, NewtonReport, NqrSolution, NqrStatus};
 

@@ -14,10 +14,22 @@ pub const DEFAULT_HORIZON_S: f64 = 4.0;
 /// through the one seconds-to-steps rule [`posture_model::whole_steps`].
 pub const HORIZON_STEP_TOLERANCE: f64 = posture_model::delay::DELAY_STEP_TOLERANCE;
 
+/// Longest look-ahead accepted by [`horizon_steps`], s (the paper's is 4 s; the COP cost
+/// beyond a minute ahead no longer changes the first command).
+pub const MAX_HORIZON_S: f64 = 60.0;
+
+/// Most decisions `N` accepted by [`horizon_steps`]: the solver's memory and each Newton
+/// iteration are `O(N)`, so this bounds both (about 10 MB; a few ms per iteration).
+pub const MAX_HORIZON_STEPS: usize = 10_000;
+
+/// Largest power `p` of the COP cost accepted by [`NqrWeights::validate`]: `c^p` of a COP
+/// within the foot (`|c| < 0.2` in units of `L`) underflows to 0 beyond it.
+pub const MAX_COP_POWER: u32 = 32;
+
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> MpcError {
     MpcError::InvalidParameter {
         name: name.into(),
-        value: value.to_string(),
+        value: posture_model::compact(value.to_string()),
         valid: valid.into(),
     }
 }
@@ -34,7 +46,22 @@ pub fn horizon_steps(horizon_s: f64, dt_s: f64) -> Result<usize> {
     if !(horizon_s.is_finite() && horizon_s > 0.0) {
         return Err(invalid("horizon", horizon_s, "a finite number > 0"));
     }
+    if horizon_s > MAX_HORIZON_S {
+        return Err(invalid(
+            "horizon",
+            posture_model::Num(horizon_s),
+            &format!("a look-ahead of at most {MAX_HORIZON_S} s"),
+        ));
+    }
     match posture_model::whole_steps(horizon_s, dt_s) {
+        Ok(r) if r > MAX_HORIZON_STEPS => Err(invalid(
+            "horizon",
+            posture_model::Num(horizon_s),
+            &format!(
+                "at most {MAX_HORIZON_STEPS} steps of dt = {} (a shorter look-ahead or a longer dt)",
+                posture_model::Num(dt_s)
+            ),
+        )),
         Ok(r) if r >= 1 => Ok(r),
         _ => {
             let n = horizon_s / dt_s;
@@ -77,17 +104,13 @@ impl Default for NqrWeights {
 impl NqrWeights {
     /// Check `q >= 0`, `r1, r2 > 0` (all finite) and `p` even `>= 2`; the error names the field.
     pub fn validate(&self) -> Result<()> {
-        if !(self.q.is_finite() && self.q >= 0.0) {
-            return Err(invalid("q", self.q, "a finite number >= 0"));
-        }
-        if !(self.r1.is_finite() && self.r1 > 0.0) {
-            return Err(invalid("r1", self.r1, "a finite number > 0"));
-        }
-        if !(self.r2.is_finite() && self.r2 > 0.0) {
-            return Err(invalid("r2", self.r2, "a finite number > 0"));
-        }
-        if self.p < 2 || !self.p.is_multiple_of(2) {
-            return Err(invalid("p", self.p, "an even integer >= 2"));
+        crate::lqr::check_weights(self.q, self.r1, self.r2)?;
+        if self.p < 2 || !self.p.is_multiple_of(2) || self.p > MAX_COP_POWER {
+            return Err(invalid(
+                "p",
+                self.p,
+                &format!("an even integer in [2, {MAX_COP_POWER}]"),
+            ));
         }
         Ok(())
     }

@@ -8,7 +8,7 @@ use crate::error::{MpcError, Result};
 pub(super) fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> MpcError {
     MpcError::InvalidParameter {
         name: name.to_string(),
-        value: value.to_string(),
+        value: posture_model::compact(value.to_string()),
         valid: valid.to_string(),
     }
 }
