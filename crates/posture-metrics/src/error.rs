@@ -32,6 +32,11 @@ pub type Result<T> = std::result::Result<T, MetricsError>;
 /// `10 s / 0.01 s` counts as exactly 1000 lags despite rounding in the division.
 const LAG_COUNT_REL_SLACK: f64 = 1e-9;
 
+/// Largest magnitude of a sample accepted by every metric (in the series' own unit): far
+/// beyond any recording or simulation, and small enough that sums of squares and of
+/// differences stay finite (an absurd series is an error, never a NaN or infinite metric).
+pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e100;
+
 pub(crate) fn invalid(
     name: impl Into<String>,
     value: impl ToString,
@@ -53,11 +58,19 @@ pub(crate) fn check_series(name: &str, x: &[f64], min_len: usize, what: &str) ->
             format!("at least {min_len} samples"),
         ));
     }
-    if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    if let Some((i, v)) = x
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(v.is_finite() && v.abs() <= MAX_SAMPLE_MAGNITUDE))
+    {
         return Err(invalid(
             format!("{name}[{i}]"),
-            v,
-            format!("a finite {what}"),
+            if v.is_finite() {
+                format!("{v:e}")
+            } else {
+                v.to_string()
+            },
+            format!("a finite {what} with magnitude <= {MAX_SAMPLE_MAGNITUDE:e}"),
         ));
     }
     Ok(())

@@ -47,7 +47,7 @@ pub mod sway;
 pub use cop::{
     cop_axis_metrics, cop_metrics, mean_frequency_hz, mean_speed_mm_s, CopAxisMetrics, CopMetrics,
 };
-pub use error::{MetricsError, Result};
+pub use error::{MetricsError, Result, MAX_SAMPLE_MAGNITUDE};
 pub use fit::{fit_sdf, FittedLine, SdfFit, SdfFitOptions, DEFAULT_MIN_POINTS_PER_REGION};
 pub use planar::{
     f_quantile_2, planar_cop_metrics, prediction_ellipse_area_cm2, resultant_mean_frequency_hz,

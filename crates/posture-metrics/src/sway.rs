@@ -82,7 +82,8 @@ pub fn joint_energy_j(phi_rad: &[f64], u_nm: &[f64]) -> Result<f64> {
         .windows(2)
         .zip(u_nm)
         .map(|(w, u)| (u * (w[1] - w[0])).abs())
-        .sum())
+        // fold from +0 (an empty sum of f64 is -0, printed "-0"); same value otherwise.
+        .fold(0.0, |a, b| a + b))
 }
 
 /// Standard deviation of an angle series about its mean, degrees, with the **population**
