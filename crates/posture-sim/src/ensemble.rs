@@ -1,8 +1,10 @@
 //! Ensembles: one scenario run with many seeds in parallel (rayon), and their statistics.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run, simulate, NullRecorder, RunSummary, Trajectory};
+use crate::closed_loop::{run, NullRecorder, RunSummary, Trajectory};
 use crate::error::{Result, SimError};
 use crate::scenario::Scenario;
 
@@ -10,19 +12,31 @@ use crate::scenario::Scenario;
 /// worker threads (0: rayon's default, one per core). `progress` is called after each run
 /// finishes (from worker threads). Results are in seed order, and each is identical to a
 /// single run with that seed.
+///
+/// `n` must lie in `[1, MAX_SEEDS]` and `threads` in `[0, MAX_THREADS]`
+/// ([`crate::limits`]); both are checked before anything is allocated.
 pub fn run_ensemble(
     scenario: &Scenario,
     n: usize,
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<RunSummary>> {
-    if n == 0 {
-        return Err(SimError::InvalidParameter {
-            name: "seeds".into(),
-            value: "0".into(),
-            valid: "an integer >= 1".into(),
-        });
-    }
+    run_ensemble_until(scenario, n, threads, progress, None)
+}
+
+/// [`run_ensemble`] that `stop` (set from another thread: a Ctrl-C handler, Python's signal
+/// check) ends early: the run in progress on each worker stops after its current step and
+/// the runs not started are skipped, so the result then holds fewer runs, the last ones
+/// `truncated`. A caller that was interrupted usually discards it.
+pub fn run_ensemble_until(
+    scenario: &Scenario,
+    n: usize,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+    stop: Option<&AtomicBool>,
+) -> Result<Vec<RunSummary>> {
+    crate::limits::check_seeds("seeds", n as u64)?;
+    crate::limits::check_threads("threads", threads as u64)?;
     scenario.validate()?;
     let scenarios: Vec<Scenario> = (0..n as u64)
         .map(|i| Scenario {
@@ -30,7 +44,9 @@ pub fn run_ensemble(
             ..scenario.clone()
         })
         .collect();
-    run_many(&scenarios, threads, progress)
+    par_map(&scenarios, threads, progress, stop, |s| {
+        run(s, &mut NullRecorder, stop)
+    })
 }
 
 /// Run several scenarios in parallel on `threads` worker threads (0: one per core); results
@@ -40,7 +56,7 @@ pub fn run_many(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<RunSummary>> {
-    par_map(scenarios, threads, progress, |s| {
+    par_map(scenarios, threads, progress, None, |s| {
         run(s, &mut NullRecorder, None)
     })
 }
@@ -51,17 +67,35 @@ pub fn simulate_many(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(RunSummary, Trajectory)>> {
-    par_map(scenarios, threads, progress, simulate)
+    simulate_many_until(scenarios, threads, progress, None)
 }
 
-/// `f` over `scenarios` on a pool of `threads` workers (0: one per core), in input order.
+/// [`simulate_many`] that `stop` ends early, as [`run_ensemble_until`].
+pub fn simulate_many_until(
+    scenarios: &[Scenario],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+    stop: Option<&AtomicBool>,
+) -> Result<Vec<(RunSummary, Trajectory)>> {
+    par_map(scenarios, threads, progress, stop, |s| {
+        let mut traj = Trajectory::default();
+        let summary = run(s, &mut traj, stop)?;
+        Ok((summary, traj))
+    })
+}
+
+/// `f` over `scenarios` on a pool of `threads` workers (0: one per core), in input order;
+/// once `stop` is set, the scenarios not yet started are skipped.
 fn par_map<T: Send>(
     scenarios: &[Scenario],
     threads: usize,
     progress: &(dyn Fn() + Sync),
+    stop: Option<&AtomicBool>,
     f: impl Fn(&Scenario) -> Result<T> + Sync,
 ) -> Result<Vec<T>> {
     use rayon::prelude::*;
+    crate::limits::check_threads("threads", threads as u64)?;
+    let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -73,14 +107,18 @@ fn par_map<T: Send>(
             )
         })?;
     pool.install(|| {
-        scenarios
+        let out: Result<Vec<Option<T>>> = scenarios
             .par_iter()
             .map(|s| {
+                if stopped() {
+                    return Ok(None);
+                }
                 let r = f(s);
                 progress();
-                r
+                r.map(Some)
             })
-            .collect()
+            .collect();
+        Ok(out?.into_iter().flatten().collect())
     })
 }
 

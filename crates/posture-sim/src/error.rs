@@ -32,7 +32,7 @@ pub enum SimError {
     #[error(transparent)]
     Metrics(#[from] posture_metrics::MetricsError),
     /// A recorder failed (for example a full disk under an output file).
-    #[error("recorder failed: {0}")]
+    #[error("cannot record the run: {0}")]
     Recorder(String),
 }
 
@@ -45,7 +45,7 @@ impl SimError {
     ) -> Self {
         Self::InvalidParameter {
             name: name.into(),
-            value: value.to_string(),
+            value: posture_model::compact(value.to_string()),
             valid: valid.into(),
         }
     }

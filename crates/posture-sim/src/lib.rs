@@ -20,6 +20,7 @@ pub mod controllers;
 pub mod ensemble;
 pub mod error;
 pub mod floor;
+pub mod limits;
 pub mod noise;
 pub mod overrides;
 pub mod scenario;
@@ -29,6 +30,7 @@ pub use closed_loop::{
     run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Trajectory,
 };
 pub use ensemble::{run_ensemble, run_many, simulate_many, EnsembleStats};
+pub use ensemble::{run_ensemble_until, simulate_many_until};
 pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;

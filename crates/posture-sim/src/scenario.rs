@@ -228,6 +228,7 @@ pub struct Scenario {
     /// Initial state `[θ1, θ2, θ̇1, θ̇2]`, rad and rad/s (default upright at rest). The body is
     /// taken to have been in this state for all times before 0 (the delayed measurements and
     /// the torque history at the start).
+    #[serde(deserialize_with = "deserialize_state")]
     pub initial_state: [f64; 4],
     /// The estimator.
     pub estimator: EstimatorKind,
@@ -291,28 +292,60 @@ pub const NAMED_SCENARIOS: [(&str, &str); 2] = [
 fn deserialize_body<'de, D: serde::Deserializer<'de>>(
     de: D,
 ) -> std::result::Result<Body, D::Error> {
-    #[derive(Deserialize)]
-    #[serde(untagged)]
-    enum Spec {
-        Preset(String),
-        Table(toml::Table),
-        Full(Box<Body>),
-    }
     use serde::de::Error;
-    match Spec::deserialize(de)? {
-        Spec::Preset(name) => Body::preset(&name).map_err(D::Error::custom),
-        Spec::Table(t) => {
+    // The body's own messages say "cannot parse body TOML" for a body file; inside a
+    // scenario the place is the `body` key.
+    let in_body = |e: posture_model::ModelError| match e {
+        posture_model::ModelError::Toml(m) => D::Error::custom(format!("in `body`: {m}")),
+        e => D::Error::custom(format!("in `body`: {e}")),
+    };
+    match toml::Value::deserialize(de)? {
+        toml::Value::String(name) => Body::preset(&name).map_err(in_body),
+        toml::Value::Table(t) => {
             let text = toml::to_string(&t).map_err(D::Error::custom)?;
-            Body::from_toml_str(&text).map_err(D::Error::custom)
+            Body::from_toml_str(&text).map_err(in_body)
         }
-        Spec::Full(b) => Ok(*b),
+        other => Err(D::Error::custom(format!(
+            "invalid body = {other}: a preset name ({}) or a table of body fields",
+            posture_model::PRESETS.join(", ")
+        ))),
     }
+}
+
+/// `initial_state` in TOML: exactly four numbers (an array of any other length, or with an
+/// item that is not a number, is an error; nothing beyond the fifth item is read).
+fn deserialize_state<'de, D: serde::Deserializer<'de>>(
+    de: D,
+) -> std::result::Result<[f64; 4], D::Error> {
+    struct Four;
+    impl<'de> serde::de::Visitor<'de> for Four {
+        type Value = [f64; 4];
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("an array of exactly four numbers [theta1, theta2, theta1_dot, theta2_dot]")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> std::result::Result<[f64; 4], A::Error> {
+            let mut x = [0.0; 4];
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = seq
+                    .next_element::<f64>()?
+                    .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+            }
+            if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                return Err(serde::de::Error::invalid_length(5, &self));
+            }
+            Ok(x)
+        }
+    }
+    de.deserialize_seq(Four)
 }
 
 fn invalid(name: &str, value: impl ToString, valid: &str) -> SimError {
     SimError::InvalidParameter {
         name: name.into(),
-        value: value.to_string(),
+        value: posture_model::compact(value.to_string()),
         valid: valid.into(),
     }
 }
@@ -321,13 +354,18 @@ fn check_range(name: &str, v: f64, ok: bool, valid: &str) -> Result<()> {
     if v.is_finite() && ok {
         Ok(())
     } else {
-        Err(invalid(name, v, valid))
+        Err(invalid(name, Num(v), valid))
     }
 }
 
-/// Largest number of steps a run may have (guards against a typo such as `--duration 1e12`):
-/// 10^8 steps is 11.5 days at dt = 0.01 s.
-pub const MAX_STEPS: f64 = 1e8;
+/// Largest number of steps a run may have (guards against a typo such as `--duration 1e12`);
+/// see [`crate::limits`] for every limit.
+pub use crate::limits::MAX_STEPS;
+use crate::limits::{
+    MAX_COP_POWER, MAX_COP_WEIGHT, MAX_DURATION_S, MAX_HORIZON_S, MAX_HORIZON_STEPS,
+    MAX_NOISE_SIGMA, MAX_NQR_WORK, MAX_SCENARIO_BYTES, MAX_SENSOR_SIGMA, TORQUE_WEIGHT_RANGE,
+};
+use posture_model::Num;
 
 impl Scenario {
     /// A built-in scenario by name (see [`NAMED_SCENARIOS`]).
@@ -354,8 +392,16 @@ impl Scenario {
         }
     }
 
-    /// Parse a scenario from TOML (unknown keys are errors) and validate it.
+    /// Parse a scenario from TOML (unknown keys are errors) and validate it. A text longer
+    /// than [`MAX_SCENARIO_BYTES`] is refused before it is parsed.
     pub fn from_toml_str(text: &str) -> Result<Self> {
+        if text.len() > MAX_SCENARIO_BYTES {
+            return Err(invalid(
+                "scenario",
+                format!("a text of {} bytes", text.len()),
+                &format!("a scenario TOML of at most {MAX_SCENARIO_BYTES} bytes"),
+            ));
+        }
         let s: Scenario = toml::from_str(text).map_err(|e| SimError::Toml(e.to_string()))?;
         s.validate()?;
         Ok(s)
@@ -372,37 +418,38 @@ impl Scenario {
         let t = &self.timing;
         let dt = t.dt_s;
         let c = &self.controller;
-        check_range(
-            "timing.dt_s",
-            dt,
-            dt > 0.0 && dt <= 1.0,
-            "a number of seconds in (0, 1]",
-        )?;
+        posture_model::check_dt_s("timing.dt_s", dt)?;
         check_range(
             "timing.duration_s",
             t.duration_s,
-            t.duration_s > 0.0,
-            "a number of seconds > 0",
+            t.duration_s >= dt && t.duration_s <= MAX_DURATION_S,
+            &format!(
+                "a number of seconds in [timing.dt_s = {}, {MAX_DURATION_S}] (at least one step)",
+                Num(dt)
+            ),
         )?;
         if t.duration_s / dt > MAX_STEPS {
             return Err(invalid(
                 "timing.duration_s",
-                t.duration_s,
-                &format!("at most {MAX_STEPS:e} steps of timing.dt_s = {dt} s"),
+                Num(t.duration_s),
+                &format!(
+                    "at most {MAX_STEPS:e} steps of timing.dt_s = {} s (a shorter run or a longer dt)",
+                    Num(dt)
+                ),
             ));
         }
         self.delays()?;
         check_range(
             "noise.sigma",
             self.noise.sigma,
-            self.noise.sigma >= 0.0,
-            "a finite number >= 0 (dimensionless)",
+            self.noise.sigma >= 0.0 && self.noise.sigma <= MAX_NOISE_SIGMA,
+            &format!("a number in [0, {MAX_NOISE_SIGMA}] (dimensionless)"),
         )?;
         check_range(
             "noise.sensor_sigma",
             self.noise.sensor_sigma,
-            self.noise.sensor_sigma >= 0.0,
-            "a finite number >= 0 (dimensionless)",
+            self.noise.sensor_sigma >= 0.0 && self.noise.sensor_sigma <= MAX_SENSOR_SIGMA,
+            &format!("a number in [0, {MAX_SENSOR_SIGMA}] (dimensionless)"),
         )?;
         check_range(
             "noise.tau_s",
@@ -410,45 +457,69 @@ impl Scenario {
             self.noise.tau_s > 0.0 && self.noise.tau_s <= 100.0,
             "a number of seconds in (0, 100]",
         )?;
-        check_range("controller.q", c.q, c.q >= 0.0, "a finite number >= 0")?;
-        check_range("controller.r1", c.r1, c.r1 > 0.0, "a finite number > 0")?;
-        check_range("controller.r2", c.r2, c.r2 > 0.0, "a finite number > 0")?;
-        if c.cop_power < 2 || !c.cop_power.is_multiple_of(2) || c.cop_power > 32 {
+        check_range(
+            "controller.q",
+            c.q,
+            c.q >= 0.0 && c.q <= MAX_COP_WEIGHT,
+            &format!("a number in [0, {}]", Num(MAX_COP_WEIGHT)),
+        )?;
+        let (rlo, rhi) = TORQUE_WEIGHT_RANGE;
+        let torque_weight = format!("a number in [{}, {}]", Num(rlo), Num(rhi));
+        check_range(
+            "controller.r1",
+            c.r1,
+            c.r1 >= rlo && c.r1 <= rhi,
+            &torque_weight,
+        )?;
+        check_range(
+            "controller.r2",
+            c.r2,
+            c.r2 >= rlo && c.r2 <= rhi,
+            &torque_weight,
+        )?;
+        if c.cop_power < 2 || !c.cop_power.is_multiple_of(2) || c.cop_power > MAX_COP_POWER {
             return Err(invalid(
                 "controller.cop_power",
                 c.cop_power,
-                "an even integer in [2, 32]",
+                &format!("an even integer in [2, {MAX_COP_POWER}]"),
             ));
         }
         check_range(
             "controller.horizon_s",
             c.horizon_s,
-            c.horizon_s > 0.0,
-            "a number of seconds > 0",
+            c.horizon_s > 0.0 && c.horizon_s <= MAX_HORIZON_S,
+            &format!("a number of seconds in (0, {MAX_HORIZON_S}]"),
         )?;
         let n = c.horizon_s / dt;
         if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
             return Err(invalid(
                 "controller.horizon_s",
-                c.horizon_s,
-                &format!("a positive multiple of timing.dt_s = {dt} s"),
+                Num(c.horizon_s),
+                &format!("a positive multiple of timing.dt_s = {} s", Num(dt)),
             ));
         }
-        for (i, v) in self.initial_state.iter().enumerate() {
-            let name = [
-                "initial_state[0] (theta1, rad)",
-                "initial_state[1] (theta2, rad)",
-                "initial_state[2] (theta1_dot, rad/s)",
-                "initial_state[3] (theta2_dot, rad/s)",
-            ][i];
-            let limit = if i < 2 { 1.0 } else { 10.0 };
-            check_range(
-                name,
-                *v,
-                v.abs() < limit,
-                &format!("a finite number with magnitude < {limit}"),
-            )?;
+        if n.round() > MAX_HORIZON_STEPS as f64 {
+            return Err(invalid(
+                "controller.horizon_s",
+                Num(c.horizon_s),
+                &format!(
+                    "at most {MAX_HORIZON_STEPS} steps of timing.dt_s = {} s (a shorter look-ahead or a longer dt)",
+                    Num(dt)
+                ),
+            ));
         }
+        if c.kind == ControllerKind::Nqr && (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
+            return Err(invalid(
+                "timing.duration_s",
+                Num(t.duration_s),
+                &format!(
+                    "with the NQR, steps x look-ahead steps = {} x {} at most {MAX_NQR_WORK:e} (about an hour of computing; a shorter run, a shorter controller.horizon_s or a longer dt)",
+                    Num((t.duration_s / dt).round()),
+                    n.round()
+                ),
+            ));
+        }
+        crate::limits::check_state("initial_state", &self.initial_state)?;
         c.nqr.validate()?;
         c.riccati.validate()?;
         Ok(())

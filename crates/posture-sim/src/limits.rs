@@ -1,0 +1,178 @@
+//! Upper limits on what a scenario, an ensemble and their front ends accept.
+//!
+//! Every limit is checked before anything is allocated or run ([`crate::Scenario::validate`],
+//! [`crate::run_ensemble`], [`check_seeds`], [`check_threads`]); the error names the
+//! parameter, the value and the valid range. The limits of the body, the sampling interval
+//! and the delays live next to the code they protect (`posture_model::body`,
+//! `posture_model::discrete`, `posture_model::delay`), those of the weights and the NQR's
+//! look-ahead in `posture_mpc` ([`posture_mpc::MAX_COP_WEIGHT`],
+//! [`posture_mpc::nqr::MAX_HORIZON_STEPS`]); this module re-exports them so that one place
+//! lists every limit (the README's "Limits" table is this list).
+//!
+//! The limits are far beyond any standing human, so that no meaningful run is refused, and
+//! low enough that no accepted input exhausts memory or runs for days.
+
+pub use posture_model::{
+    GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS,
+    MAX_DT_S, MAX_NAME_CHARS, MIN_DT_S, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
+};
+pub use posture_mpc::nqr::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
+pub use posture_mpc::{MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
+
+use crate::error::{Result, SimError};
+
+/// Longest simulated duration, s: one day of standing.
+pub const MAX_DURATION_S: f64 = 86_400.0;
+
+/// Most steps one run may have (`duration / dt`). The summary keeps about 60 bytes per step
+/// (the series its metrics are computed from), a kept trajectory (Python's `simulate`,
+/// `--plot`) about 300, so 10^7 steps is at most 0.6 GB or 3 GB.
+pub const MAX_STEPS: f64 = 1e7;
+
+/// Most NQR work one run may have: steps times the look-ahead's decisions `N`, the cost of a
+/// run up to the Newton iterations per step. The default (6000 steps, `N = 400`) is
+/// 2.4 x 10^6; the default controller takes about 1.4 µs per unit (570 µs per step at
+/// `N = 400`, measured), so this limit is about an hour on one core.
+pub const MAX_NQR_WORK: f64 = 2.5e9;
+
+/// Largest process-noise level `σ` (dimensionless, per 0.1 s): a state kick of one radian
+/// (rad/s in `β` units) per 0.1 s, a hundred times the paper's largest. Any body falls at once.
+pub const MAX_NOISE_SIGMA: f64 = 1.0;
+
+/// Largest sensor-noise standard deviation (dimensionless, per sample): one radian.
+pub const MAX_SENSOR_SIGMA: f64 = 1.0;
+
+/// Largest magnitude of an initial angle `θ1`, `θ2`, rad (exclusive): a lean of 57 deg is
+/// already a fall for every preset's joint limits.
+pub const MAX_INITIAL_ANGLE_RAD: f64 = 1.0;
+
+/// Largest magnitude of an initial angular rate, rad/s (exclusive).
+pub const MAX_INITIAL_RATE_RAD_S: f64 = 10.0;
+
+/// Most seeds of one ensemble (`--seeds`, `simulate_ensemble(n)`). Each run's summary is
+/// kept; 10^4 runs of the default scenario take about an hour on 4 cores.
+pub const MAX_SEEDS: usize = 10_000;
+
+/// Most worker threads of an ensemble (`--threads`; 0 means one per core).
+pub const MAX_THREADS: usize = 256;
+
+/// Largest scenario TOML text accepted, bytes (a complete scenario is about 2 kB).
+pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
+
+/// An ensemble size `n` (parameter `name`) must lie in `[1, MAX_SEEDS]`.
+pub fn check_seeds(name: &str, n: u64) -> Result<usize> {
+    if n == 0 || n > MAX_SEEDS as u64 {
+        return Err(SimError::invalid(
+            name,
+            n,
+            format!("an integer in [1, {MAX_SEEDS}]"),
+        ));
+    }
+    Ok(n as usize)
+}
+
+/// A thread count (parameter `name`) must lie in `[0, MAX_THREADS]` (0: one per core).
+pub fn check_threads(name: &str, n: u64) -> Result<usize> {
+    if n > MAX_THREADS as u64 {
+        return Err(SimError::invalid(
+            name,
+            n,
+            format!("an integer in [0, {MAX_THREADS}] (0: one per core)"),
+        ));
+    }
+    Ok(n as usize)
+}
+
+/// A state `[θ1, θ2, θ̇1, θ̇2]` (rad, rad/s; parameter `name`) must be finite with angles
+/// below [`MAX_INITIAL_ANGLE_RAD`] and rates below [`MAX_INITIAL_RATE_RAD_S`] in magnitude:
+/// the range of a scenario's `initial_state`, and of a state handed to the NQR from Python.
+pub fn check_state(name: &str, x: &[f64; 4]) -> Result<()> {
+    const PARTS: [&str; 4] = [
+        "[0] (theta1, rad)",
+        "[1] (theta2, rad)",
+        "[2] (theta1_dot, rad/s)",
+        "[3] (theta2_dot, rad/s)",
+    ];
+    for (i, v) in x.iter().enumerate() {
+        let limit = if i < 2 {
+            MAX_INITIAL_ANGLE_RAD
+        } else {
+            MAX_INITIAL_RATE_RAD_S
+        };
+        if !(v.is_finite() && v.abs() < limit) {
+            return Err(SimError::invalid(
+                format!("{name}{}", PARTS[i]),
+                v,
+                format!("a finite number with magnitude < {limit}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Parse a state written as four comma-separated numbers `TH1,TH2,TH1DOT,TH2DOT` (rad,
+/// rad/s; spaces around the numbers allowed), the form of `--initial-state`. Anything else
+/// (a count other than four, a word, an empty field, a non-finite number) is an error naming
+/// `name` with the text given, escaped; the range is checked by [`check_state`].
+pub fn parse_state(name: &str, text: &str) -> Result<[f64; 4]> {
+    let bad = |why: &str| {
+        let shown: String = text.chars().take(80).collect::<String>();
+        SimError::invalid(
+            name,
+            format!(
+                "{:?}{}",
+                shown,
+                if text.chars().count() > 80 { "..." } else { "" }
+            ),
+            format!("four comma-separated finite numbers TH1,TH2,TH1DOT,TH2DOT (rad, rad/s): {why}"),
+        )
+    };
+    let fields: Vec<&str> = text.split(',').collect();
+    if fields.len() != 4 {
+        return Err(bad(&format!("{} fields", fields.len())));
+    }
+    let mut x = [0.0; 4];
+    for (xi, f) in x.iter_mut().zip(&fields) {
+        let f = f.trim();
+        *xi = f
+            .parse::<f64>()
+            .map_err(|_| bad(&format!("{:?} is not a number", f.escape_debug().to_string())))?;
+        if !xi.is_finite() {
+            return Err(bad(&format!("{f} is not finite")));
+        }
+    }
+    Ok(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn states_parse_and_bad_ones_name_the_parameter() {
+        assert_eq!(
+            parse_state("s", "0.1, -0.2,0,3").unwrap(),
+            [0.1, -0.2, 0.0, 3.0]
+        );
+        for bad in ["", "0,0", "0,0,0,0,0", "0,0,,0", "a,0,0,0", "inf,0,0,0", "nan,0,0,0"] {
+            let e = parse_state("--initial-state", bad).unwrap_err();
+            assert!(
+                e.is_bad_input() && e.to_string().contains("--initial-state"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn limits_are_inclusive_where_documented() {
+        assert!(check_seeds("seeds", 0).is_err());
+        assert_eq!(check_seeds("seeds", MAX_SEEDS as u64).unwrap(), MAX_SEEDS);
+        assert!(check_seeds("seeds", MAX_SEEDS as u64 + 1).is_err());
+        assert!(check_seeds("seeds", u64::MAX).is_err());
+        assert_eq!(check_threads("threads", 0).unwrap(), 0);
+        assert!(check_threads("threads", MAX_THREADS as u64 + 1).is_err());
+        assert!(check_state("x0", &[0.99, -0.99, 9.9, -9.9]).is_ok());
+        assert!(check_state("x0", &[1.0, 0.0, 0.0, 0.0]).is_err());
+        assert!(check_state("x0", &[1e3, 0.0, 0.0, 0.0]).is_err());
+    }
+}
