@@ -1,37 +1,173 @@
 //! Output files that are complete or absent: written under a temporary name in the same
 //! directory and renamed over the final name only when complete. Dropped without
 //! [`AtomicFile::commit`] (an error, a panic), the temporary file is removed.
+//!
+//! # What an output path may be
+//!
+//! - A new name, or an existing **regular file**: written atomically as above.
+//! - A **symbolic link** is followed: the file it points to is replaced (the temporary file
+//!   is created beside the target and renamed onto the target, never onto the link, which
+//!   stays a link). A link whose target does not exist is refused.
+//! - A **device node, FIFO or socket** (`/dev/null`, `/dev/stdout`, a named pipe) is never
+//!   replaced by a regular file: [`AtomicFile::create`] writes through to it (and an error of
+//!   the device, such as `/dev/full`'s "no space left on device", is an I/O error naming it);
+//!   [`AtomicFile::create_seekable`] (the MCAP writer, which seeks back) refuses it.
+//! - A directory, or a name ending in `/`, is refused.
+//!
+//! The temporary name is `.<prefix>.<hash>.<pid>.tmp` with `prefix` at most
+//! [`TMP_PREFIX_BYTES`] bytes of the file name and `hash` a 64-bit hash of the whole name, so
+//! it fits a 255-byte file-name limit whatever the final name's length. It is created with
+//! `O_EXCL`, so an existing file (or link) of that name is never written through.
 
-use std::fs::File;
+use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{IoError, Result};
 
-/// A file being written under a temporary name.
+/// Most bytes of the final file name kept in the temporary name (see the module docs).
+pub const TMP_PREFIX_BYTES: usize = 100;
+
+/// A file being written under a temporary name (or, for a device or FIFO, through to it).
 pub struct AtomicFile {
-    tmp: PathBuf,
+    /// `Some(temporary path)` when written atomically; `None` when writing through.
+    tmp: Option<PathBuf>,
+    /// The name given.
     dest: PathBuf,
+    /// The file renamed onto at commit (the target of a symbolic link, or `dest`).
+    target: PathBuf,
     writer: Option<BufWriter<File>>,
 }
 
-impl AtomicFile {
-    /// Start writing `dest` (as `.<name>.tmp-<pid>` beside it).
-    pub fn create(dest: &Path) -> Result<Self> {
-        let name = dest
-            .file_name()
-            .ok_or_else(|| IoError::output("output path", dest, "it has no file name"))?;
-        let tmp = dest.with_file_name(format!(
-            ".{}.tmp-{}",
-            name.to_string_lossy(),
-            std::process::id()
+/// What an output path is, after following symbolic links.
+enum Target {
+    /// A regular file (existing or new) at this path: written atomically.
+    Regular(PathBuf),
+    /// A device node, FIFO or socket at this path: written through.
+    Special(PathBuf),
+}
+
+fn ends_with_separator(path: &Path) -> bool {
+    let s = path.as_os_str().as_encoded_bytes();
+    s.last() == Some(&b'/') || (cfg!(windows) && s.last() == Some(&b'\\'))
+}
+
+/// Classify `path` (parameter `name`): see the module docs.
+fn resolve(name: &str, path: &Path) -> Result<Target> {
+    if path.as_os_str().is_empty() {
+        return Err(IoError::output(name, path, "an empty path"));
+    }
+    if ends_with_separator(path) {
+        return Err(IoError::output(
+            name,
+            path,
+            "ends with a path separator, so it names a directory; a file name is needed",
         ));
-        let file = File::create(&tmp).map_err(|e| IoError::write("create", &tmp, e))?;
-        Ok(Self {
-            tmp,
-            dest: dest.to_path_buf(),
-            writer: Some(BufWriter::new(file)),
-        })
+    }
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Ok(Target::Regular(path.to_path_buf()))
+        }
+        Err(e) => return Err(IoError::output(name, path, format!("cannot inspect it ({e})"))),
+    };
+    let (real, meta) = if meta.file_type().is_symlink() {
+        let real = std::fs::canonicalize(path).map_err(|e| {
+            IoError::output(
+                name,
+                path,
+                format!("a symbolic link whose target cannot be resolved ({e}); give the target itself"),
+            )
+        })?;
+        let m = std::fs::metadata(&real)
+            .map_err(|e| IoError::output(name, path, format!("cannot inspect its target ({e})")))?;
+        (real, m)
+    } else {
+        (path.to_path_buf(), meta)
+    };
+    if meta.is_dir() {
+        return Err(IoError::output(name, path, "is a directory"));
+    }
+    if meta.is_file() {
+        Ok(Target::Regular(real))
+    } else {
+        Ok(Target::Special(real))
+    }
+}
+
+/// 64-bit FNV-1a of `bytes` (for temporary names; not cryptographic).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The temporary name beside `target` (see the module docs).
+fn tmp_path(target: &Path, tag: &str) -> Result<PathBuf> {
+    let name = target
+        .file_name()
+        .ok_or_else(|| IoError::output("output path", target, "it has no file name"))?;
+    let full = name.to_string_lossy();
+    let mut cut = full.len().min(TMP_PREFIX_BYTES);
+    while !full.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    Ok(target.with_file_name(format!(
+        ".{}.{:016x}.{}{tag}.tmp",
+        &full[..cut],
+        fnv1a(name.as_encoded_bytes()),
+        std::process::id()
+    )))
+}
+
+impl AtomicFile {
+    /// Start writing `dest`: a regular file (or a new name, or a symbolic link to a regular
+    /// file) is written under a temporary name beside it (beside the link's target); a device
+    /// node or FIFO is written through (see the module docs).
+    pub fn create(dest: &Path) -> Result<Self> {
+        Self::open(dest, false)
+    }
+
+    /// [`AtomicFile::create`] for a writer that seeks (MCAP): a device node or FIFO, which
+    /// cannot be rewound, is refused.
+    pub fn create_seekable(dest: &Path) -> Result<Self> {
+        Self::open(dest, true)
+    }
+
+    fn open(dest: &Path, seekable: bool) -> Result<Self> {
+        match resolve("output path", dest)? {
+            Target::Regular(target) => {
+                let tmp = tmp_path(&target, "")?;
+                let file = OpenOptions::new()
+                    .write(true)
+                    .create_new(true)
+                    .open(&tmp)
+                    .map_err(|e| IoError::write("create", &tmp, e))?;
+                Ok(Self {
+                    tmp: Some(tmp),
+                    dest: dest.to_path_buf(),
+                    target,
+                    writer: Some(BufWriter::new(file)),
+                })
+            }
+            Target::Special(_) if seekable => Err(IoError::output(
+                "output path",
+                dest,
+                "a device, FIFO or socket; this file is written with seeks and needs a regular file",
+            )),
+            Target::Special(target) => {
+                let file = OpenOptions::new()
+                    .write(true)
+                    .open(&target)
+                    .map_err(|e| IoError::write("open", dest, e))?;
+                Ok(Self {
+                    tmp: None,
+                    dest: dest.to_path_buf(),
+                    target,
+                    writer: Some(BufWriter::new(file)),
+                })
+            }
+        }
     }
 
     /// The writer.
@@ -39,28 +175,39 @@ impl AtomicFile {
         self.writer.as_mut().expect("writer present until commit")
     }
 
-    /// Flush, sync and rename onto the final name.
+    /// Flush, sync and rename onto the final name (a file written through is flushed only).
     pub fn commit(mut self) -> Result<()> {
         let w = self.writer.take().expect("writer present until commit");
+        let Some(tmp) = self.tmp.take() else {
+            return w
+                .into_inner()
+                .map(drop)
+                .map_err(|e| IoError::write("write", &self.dest, e.into_error()));
+        };
         let written = w
             .into_inner()
             .map_err(|e| e.into_error())
             .and_then(|file| file.sync_all());
         if let Err(e) = written {
-            let _ = std::fs::remove_file(&self.tmp);
-            return Err(IoError::write("write", &self.tmp, e));
+            let _ = std::fs::remove_file(&tmp);
+            return Err(IoError::write("write", &self.dest, e));
         }
-        if let Err(e) = std::fs::rename(&self.tmp, &self.dest) {
-            let _ = std::fs::remove_file(&self.tmp);
-            let action = format!("rename {} to", self.tmp.display());
+        if let Err(e) = std::fs::rename(&tmp, &self.target) {
+            let _ = std::fs::remove_file(&tmp);
+            let action = format!("rename {} to", tmp.display());
             return Err(IoError::write(action, &self.dest, e));
         }
         Ok(())
     }
 
-    /// The final name.
+    /// The final name, as given.
     pub fn path(&self) -> &Path {
         &self.dest
+    }
+
+    /// The temporary file being written (`None` when writing through to a device or FIFO).
+    pub fn temporary_path(&self) -> Option<&Path> {
+        self.tmp.as_deref()
     }
 }
 
@@ -84,42 +231,82 @@ impl Seek for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.writer.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+        if let Some(tmp) = self.tmp.take() {
+            // Close before removing.
+            drop(self.writer.take());
+            let _ = std::fs::remove_file(&tmp);
         }
     }
 }
 
-/// An output file `path` (parameter `name`) must be creatable: its directory must exist and it
-/// must not be a directory. Checked before a run starts, so that bad input writes nothing.
-pub fn check_output_file(name: &str, path: &Path) -> Result<()> {
-    let parent = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !parent.is_dir() {
-        return Err(IoError::output(
+/// `dir` must accept new files: a probe file is created there (with `O_EXCL`) and removed.
+/// This is the only test that also holds for root and for read-only file systems.
+fn probe_writable(name: &str, path: &Path, dir: &Path) -> Result<()> {
+    let probe = tmp_path(&dir.join("posture-probe"), ".probe")?;
+    match OpenOptions::new().write(true).create_new(true).open(&probe) {
+        Ok(f) => {
+            drop(f);
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(IoError::output(
             name,
             path,
-            format!("directory {} does not exist", parent.display()),
-        ));
+            format!("cannot create files in {} ({e})", dir.display()),
+        )),
     }
-    if path.is_dir() {
-        return Err(IoError::output(name, path, "is a directory"));
+}
+
+fn parent_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// An output file `path` (parameter `name`) must be usable: not a directory (nor a name
+/// ending in `/`), not a symbolic link to nothing, in an existing directory in which files can
+/// be created (tried). Checked before a run starts, so that bad input writes nothing. A device
+/// node or FIFO passes (it is written through, see the module docs).
+pub fn check_output_file(name: &str, path: &Path) -> Result<()> {
+    check_file(name, path, false)
+}
+
+/// [`check_output_file`] for a file written with seeks (MCAP): a device node, FIFO or socket
+/// is refused as well.
+pub fn check_seekable_output_file(name: &str, path: &Path) -> Result<()> {
+    check_file(name, path, true)
+}
+
+fn check_file(name: &str, path: &Path, seekable: bool) -> Result<()> {
+    match resolve(name, path)? {
+        Target::Special(_) if seekable => Err(IoError::output(
+            name,
+            path,
+            "a device, FIFO or socket; this file is written with seeks and needs a regular file",
+        )),
+        Target::Special(_) => Ok(()),
+        Target::Regular(target) => {
+            let parent = parent_of(&target);
+            if !parent.is_dir() {
+                return Err(IoError::output(
+                    name,
+                    path,
+                    format!("directory {} does not exist", parent.display()),
+                ));
+            }
+            probe_writable(name, path, parent)
+        }
     }
-    Ok(())
 }
 
 /// An output directory `dir` (parameter `name`) must be creatable: it is a directory or does
-/// not exist, and its parent exists.
+/// not exist, and its parent exists; files must be creatable in it (or, when it does not
+/// exist yet, in its parent), which is tried.
 pub fn check_output_dir(name: &str, dir: &Path) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         return Err(IoError::output(name, dir, "not a directory"));
     }
-    let parent = dir
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let parent = parent_of(dir);
     if !dir.exists() && !parent.is_dir() {
         return Err(IoError::output(
             name,
@@ -127,5 +314,72 @@ pub fn check_output_dir(name: &str, dir: &Path) -> Result<()> {
             format!("its parent directory {} does not exist", parent.display()),
         ));
     }
+    probe_writable(name, dir, if dir.exists() { dir } else { parent })
+}
+
+/// Where `path` lands on disk, for comparing paths: the canonical path when it exists
+/// (symbolic links followed), else the canonical parent joined with the file name.
+pub fn file_identity(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    let parent = parent_of(path);
+    match (std::fs::canonicalize(parent), path.file_name()) {
+        (Ok(p), Some(n)) => p.join(n),
+        _ => std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_path_buf()),
+    }
+}
+
+/// No output may be an input or another output: `outputs` (parameter name, path) are compared
+/// by [`file_identity`] with every input and with each other, before anything is written. The
+/// error names the output, and the input or output it would overwrite.
+pub fn check_distinct(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
+    let ins: Vec<(&str, &Path, PathBuf)> = inputs
+        .iter()
+        .map(|(n, p)| (*n, *p, file_identity(p)))
+        .collect();
+    let mut seen: Vec<(&str, &Path, PathBuf)> = Vec::new();
+    for (name, path) in outputs {
+        let id = file_identity(path);
+        if let Some((n, p, _)) = ins.iter().find(|(_, _, i)| *i == id) {
+            return Err(IoError::output(
+                name,
+                path,
+                format!(
+                    "the same file as the input {n} = {}; it would be overwritten",
+                    p.display()
+                ),
+            ));
+        }
+        if let Some((n, p, _)) = seen.iter().find(|(_, _, i)| *i == id) {
+            return Err(IoError::output(
+                name,
+                path,
+                format!("the same file as the output {n} = {}", p.display()),
+            ));
+        }
+        seen.push((name, path, id));
+    }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_fit_the_file_name_limit() {
+        let long = "x".repeat(250);
+        let t = tmp_path(Path::new(&long), "").unwrap();
+        let n = t.file_name().unwrap().len();
+        assert!(n <= 255, "{n}");
+        // Different long names that share the prefix get different temporary names.
+        let other = format!("{}y", "x".repeat(249));
+        assert_ne!(t, tmp_path(Path::new(&other), "").unwrap());
+        // Multi-byte characters are cut at a character boundary.
+        let wide = "é".repeat(120);
+        assert!(tmp_path(Path::new(&wide), "").is_ok());
+    }
 }

@@ -48,8 +48,16 @@ fn envelope(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
     out
 }
 
+/// Largest magnitude of a value a figure draws (degrees, mm, N m, mm²): far beyond anything
+/// a standing body produces, and small enough that the padded axis range and its tick marks
+/// stay finite. A series with larger values is refused with a message naming it (an axis
+/// padded to infinity would never finish its ticks).
+pub const MAX_DRAWN_MAGNITUDE: f64 = 1e12;
+
 /// Axis range covering all finite values, padded by 5 % (1 unit either side if flat).
-fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
+/// Non-finite values are skipped; values beyond [`MAX_DRAWN_MAGNITUDE`] are an error naming
+/// `what`.
+fn range_of<'a>(what: &str, series: impl IntoIterator<Item = &'a [f64]>) -> Result<(f64, f64)> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
         for &v in s.iter().filter(|v| v.is_finite()) {
@@ -58,14 +66,20 @@ fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
         }
     }
     if !lo.is_finite() {
-        return (-1.0, 1.0);
+        return Ok((-1.0, 1.0));
+    }
+    let worst = lo.abs().max(hi.abs());
+    if worst > MAX_DRAWN_MAGNITUDE {
+        return Err(IoError::Figure(format!(
+            "{what}: values up to {worst:e} are beyond the drawable range +-{MAX_DRAWN_MAGNITUDE:e}; the run is not a standing body"
+        )));
     }
     let pad = if hi > lo {
         0.05 * (hi - lo)
     } else {
         lo.abs().max(1.0) * 0.05
     };
-    (lo - pad, hi + pad)
+    Ok((lo - pad, hi + pad))
 }
 
 struct Line<'a> {
@@ -84,7 +98,7 @@ fn time_panel<DB: DrawingBackend>(
     t_end: f64,
     lines: &[Line<'_>],
 ) -> Result<()> {
-    let (y0, y1) = range_of(lines.iter().map(|l| l.ys));
+    let (y0, y1) = range_of(caption, lines.iter().map(|l| l.ys))?;
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FONT, 20))
         .margin(12)
@@ -323,7 +337,7 @@ pub(super) fn sdf_figure(d: &PlotData) -> Result<String> {
                 .flat_map(|f| [&f.short_term, &f.long_term])
                 .flat_map(|l| [l.value_at(l.start_s), l.value_at(l.end_s)])
                 .collect();
-            let (lo, hi) = range_of([curve.msd_mm2.as_slice(), fit_ends.as_slice()]);
+            let (lo, hi) = range_of("the stabilogram diffusion function", [curve.msd_mm2.as_slice(), fit_ends.as_slice()])?;
             let caption = match &d.sdf_fit {
                 Some(f) => format!(
                     "critical point {:.3} s, {:.4} mm²; D_short {:.4} mm²/s, D_long {:.4} mm²/s",
@@ -421,9 +435,9 @@ mod tests {
 
     #[test]
     fn range_pads_and_handles_flat_data() {
-        let (lo, hi) = range_of([&[1.0, 3.0][..]]);
+        let (lo, hi) = range_of("t", [&[1.0, 3.0][..]]).unwrap();
         assert!(lo < 1.0 && hi > 3.0);
-        let (lo, hi) = range_of([&[0.0, 0.0][..]]);
+        let (lo, hi) = range_of("t", [&[0.0, 0.0][..]]).unwrap();
         assert!(lo < 0.0 && hi > 0.0);
     }
 }

@@ -34,7 +34,7 @@ pub mod scene;
 pub mod schema;
 pub mod writer;
 
-pub use reader::read_run;
+pub use reader::{read_run, read_run_bytes};
 pub use writer::{write_run, McapRecorder};
 
 /// Topic of the true state.

@@ -41,12 +41,22 @@ pub fn read_run(path: &Path) -> Result<RunFile> {
         reason,
     };
     let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
+    read_run_bytes(&bytes, path)
+}
+
+/// [`read_run`] of the bytes of an MCAP file already in memory; `path` names it in errors.
+pub fn read_run_bytes(bytes: &[u8], path: &Path) -> Result<RunFile> {
+    let bad = |reason: String| IoError::InvalidFile {
+        name: "path".to_string(),
+        path: path.to_path_buf(),
+        reason,
+    };
     let mut scenario: Option<std::result::Result<Scenario, String>> = None;
     let mut summary: Option<std::result::Result<RunSummary, String>> = None;
     let mut sdf_curve: Option<SdfCurve> = None;
     let mut provenance = None;
     for record in
-        mcap::read::LinearReader::new(&bytes).map_err(|e| bad(format!("not an MCAP file ({e})")))?
+        mcap::read::LinearReader::new(bytes).map_err(|e| bad(format!("not an MCAP file ({e})")))?
     {
         let record = record.map_err(|e| bad(format!("corrupt MCAP file ({e})")))?;
         let mcap::records::Record::Metadata(m) = record else {
@@ -74,7 +84,7 @@ pub fn read_run(path: &Path) -> Result<RunFile> {
                 .and_then(|s| serde_json::from_str(s).ok());
         }
     }
-    let ch = read_messages(&bytes, &bad)?;
+    let ch = read_messages(bytes, &bad)?;
     let n = ch.state.len();
     if n == 0 {
         return Err(bad(format!(

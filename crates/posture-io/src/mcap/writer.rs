@@ -244,9 +244,9 @@ pub fn write_run(
     provenance: &Provenance,
     options: McapOptions,
 ) -> Result<()> {
-    crate::atomic::check_output_file("path", path)?;
+    crate::atomic::check_seekable_output_file("path", path)?;
     let mut rec = McapRecorder::new(
-        AtomicFile::create(path)?,
+        AtomicFile::create_seekable(path)?,
         &run.scenario,
         provenance,
         options,
