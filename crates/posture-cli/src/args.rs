@@ -167,13 +167,14 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
     /// Initial state theta1,theta2,theta1_dot,theta2_dot (rad, rad/s). Default 0,0,0,0.
+    /// Exactly four numbers; given once (a repeated flag is an error).
     #[arg(
         long,
         value_name = "TH1,TH2,TH1DOT,TH2DOT",
-        value_delimiter = ',',
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = parse_initial_state
     )]
-    pub initial_state: Option<Vec<f64>>,
+    pub initial_state: Option<[f64; 4]>,
     /// Run an ensemble of N seeds (seed, seed+1, ...) in parallel and report mean and spread.
     #[arg(long, value_name = "N")]
     pub seeds: Option<usize>,
@@ -196,6 +197,14 @@ pub struct SimulateArgs {
     /// as `posture-cli plot` does.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+}
+
+/// `--initial-state`: the library's parser (`posture_sim::limits::parse_state`).
+fn parse_initial_state(text: &str) -> Result<[f64; 4], String> {
+    posture_sim::limits::parse_state("--initial-state", text).map_err(|e| match e {
+        posture_sim::SimError::InvalidParameter { valid, .. } => valid,
+        e => e.to_string(),
+    })
 }
 
 /// `--controller`.

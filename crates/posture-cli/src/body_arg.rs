@@ -10,12 +10,7 @@ use crate::InputError;
 pub fn resolve(args: &BodyArgs) -> anyhow::Result<Body> {
     let body = match (&args.body, &args.body_file) {
         (_, Some(path)) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                InputError(format!(
-                    "invalid --body-file = {}: cannot read it ({e})",
-                    path.display()
-                ))
-            })?;
+            let text = read_input("--body-file", path, MAX_BODY_FILE_BYTES)?;
             Body::from_toml_str(&text)
                 .with_context(|| format!("in --body-file {}", path.display()))?
         }
@@ -24,4 +19,29 @@ pub fn resolve(args: &BodyArgs) -> anyhow::Result<Body> {
     };
     body.validate()?;
     Ok(body)
+}
+
+/// Largest body TOML file read, bytes (a complete body is about 600 bytes).
+pub const MAX_BODY_FILE_BYTES: usize = 64 << 10;
+
+/// The text of the input file `path` (parameter `name`), refused when it is not readable, not
+/// UTF-8 or longer than `max_bytes` (read no further than that).
+pub fn read_input(
+    name: &str,
+    path: &std::path::Path,
+    max_bytes: usize,
+) -> Result<String, InputError> {
+    use std::io::Read;
+    let bad = |why: String| InputError(format!("invalid {name} = {}: {why}", path.display()));
+    let file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| bad(format!("cannot read it ({e})")))?;
+    if bytes.len() > max_bytes {
+        return Err(bad(format!(
+            "longer than {max_bytes} bytes; not a {name} file"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|_| bad("not UTF-8 text".into()))
 }

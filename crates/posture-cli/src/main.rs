@@ -4,13 +4,18 @@
 //! holds no numerics. All errors flow to [`exit_code`], the one place that maps them to
 //! exit codes: 2 for invalid input (a named parameter with a bad value), 1 for runtime
 //! failures, 130 for a run stopped by Ctrl-C (its output files are complete, holding the steps
-//! simulated until then; an MCAP file says `truncated` in its metadata).
+//! simulated until then; an MCAP file says `truncated` in its metadata). Standard output
+//! closed by its reader (`posture-cli simulate --json | head -1`, `EPIPE`) ends the program
+//! quietly with 141 (`128 + SIGPIPE`, what a shell reports for a program killed by the
+//! signal); any other error writing standard output (`> /dev/full`) is an I/O error, exit 1.
 
 mod args;
 mod body_arg;
 mod commands;
 mod output;
+mod outputs;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -45,11 +50,24 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(err) if is_broken_pipe(&err) => ExitCode::from(EXIT_BROKEN_PIPE),
         Err(err) => {
-            eprintln!("error: {err:#}");
+            // Not eprintln!: a closed stderr must not turn an error into a panic.
+            let _ = writeln!(std::io::stderr(), "error: {err:#}");
             ExitCode::from(exit_code(&err))
         }
     }
+}
+
+/// Exit code when standard output was closed by its reader: `128 + SIGPIPE`.
+const EXIT_BROKEN_PIPE: u8 = 141;
+
+/// Whether `err` is standard output closed by its reader (`EPIPE`).
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|c| {
+        c.downcast_ref::<output::StdoutError>()
+            .is_some_and(|e| e.0.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// This build of `posture-cli`, as written into its MCAP files.
@@ -68,7 +86,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Plot(a) => plot::run(&a),
         Command::Scenarios => {
             for (name, what) in posture_sim::NAMED_SCENARIOS {
-                println!("{name:<12} {what}");
+                crate::outln!("{name:<12} {what}");
             }
             Ok(())
         }

@@ -27,3 +27,54 @@ pub fn matrix_text<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
     }
     s
 }
+
+/// Standard output could not be written (a closed pipe, `/dev/full`). [`crate::exit_code`]
+/// makes a closed pipe (`EPIPE`) a quiet exit and anything else an I/O error (exit 1).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write to standard output: {0}")]
+pub struct StdoutError(#[source] pub std::io::Error);
+
+/// Write `text` to standard output and flush it; an error is a [`StdoutError`] (never a
+/// panic, as `print!` would be).
+pub fn print(text: &str) -> Result<(), StdoutError> {
+    let mut out = std::io::stdout().lock();
+    std::io::Write::write_all(&mut out, text.as_bytes())
+        .and_then(|()| std::io::Write::flush(&mut out))
+        .map_err(StdoutError)
+}
+
+/// [`print`] with a newline.
+pub fn println(text: &str) -> Result<(), StdoutError> {
+    print(&format!("{text}\n"))
+}
+
+/// `text` with control characters escaped (`\n`, `\u{1b}`, ...), for names that come from the
+/// user's files and reach the terminal.
+pub fn printable(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// `println!` that returns a [`StdoutError`] from the enclosing function instead of
+/// panicking on a closed pipe or a full device.
+#[macro_export]
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::output::println(&format!($($t)*))?
+    };
+}
+
+/// `print!` that returns a [`StdoutError`] from the enclosing function (see [`outln!`]).
+#[macro_export]
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::output::print(&format!($($t)*))?
+    };
+}

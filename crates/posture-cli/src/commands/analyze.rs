@@ -157,6 +157,11 @@ fn table_options(a: &AnalyzeArgs, delimiter: Delimiter) -> anyhow::Result<TableO
 
 /// Run `analyze`.
 pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
+    if let Some(out) = &a.csv {
+        posture_io::check_output_file("--csv", out)?;
+        let inputs: Vec<(&str, PathBuf)> = a.files.iter().map(|f| ("FILE", f.clone())).collect();
+        crate::outputs::distinct(&inputs, &[("--csv", out.clone())])?;
+    }
     let mut trials: Vec<TrialAnalysis> = Vec::with_capacity(a.files.len());
     for f in &a.files {
         let rec = match a.format.unwrap_or_else(|| detect(f)) {
@@ -196,17 +201,17 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", out.display()))?;
     }
     if a.json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({ "trials": trials }))?
         );
     } else {
-        println!(
+        crate::outln!(
             "{:<28} {:>6} {:>7} {:>9} {:>9} {:>8} | {:>7} {:>8} {:>9} {:>8} | {:>6} {:>9} {:>8} {:>8}",
             "file", "n", "rate", "area", "speed", "mfreq", "AP rms", "range", "speed", "mfreq",
             "tc", "msd_c", "Ds", "Dl"
         );
-        println!(
+        crate::outln!(
             "{:<28} {:>6} {:>7} {:>9} {:>9} {:>8} | {:>7} {:>8} {:>9} {:>8} | {:>6} {:>9} {:>8} {:>8}",
             "", "", "Hz", "cm2", "cm/s", "Hz", "mm", "mm", "mm/s", "Hz", "s", "mm2", "mm2/s", "mm2/s"
         );
@@ -222,7 +227,7 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
                 ),
                 None => format!("{:>6} {:>9} {:>8} {:>8}", "-", "-", "-", "-"),
             };
-            println!(
+            crate::outln!(
                 "{:<28} {:>6} {:>7.2} {:>9.4} {:>9.4} {:>8.4} | {:>7.3} {:>8.3} {:>9.3} {:>8.4} | {sdf}",
                 name, t.n, t.rate_hz, t.cop.area_cm2, t.cop.mean_speed_cm_s, t.cop.mean_freq_hz,
                 t.ap.rms_mm, t.ap.range_mm, t.ap.mean_speed_mm_s, t.ap.mean_freq_hz

@@ -7,18 +7,12 @@ use serde_json::json;
 
 use crate::args::LinearizeArgs;
 use crate::output::{matrix_text, rows};
-use crate::InputError;
 
 /// Run the subcommand.
 pub fn run(args: &LinearizeArgs) -> anyhow::Result<()> {
     let body = crate::body_arg::resolve(&args.body)?;
     if let Some(dt) = args.dt {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(InputError(format!(
-                "invalid --dt = {dt}: a finite number of seconds > 0"
-            ))
-            .into());
-        }
+        posture_model::check_dt_s("--dt", dt)?;
     }
     let units = Units::of(&body);
     let si = LinearModel::linearize(&body)?;
@@ -57,13 +51,13 @@ pub fn run(args: &LinearizeArgs) -> anyhow::Result<()> {
             obj["Abar_nd"] = json!(rows(&d_nd.a));
             obj["Bbar_nd"] = json!(rows(&d_nd.b));
         }
-        println!("{}", serde_json::to_string_pretty(&obj)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&obj)?);
         return Ok(());
     }
 
     let mut s = String::new();
     let f = &body.foot;
-    let _ = writeln!(s, "Body `{}` (SI)", body.name);
+    let _ = writeln!(s, "Body `{}` (SI)", crate::output::printable(&body.name));
     let _ = writeln!(
         s,
         "  height L = {:.4} m, total mass M = {:.3} kg, g = {} m/s^2",
@@ -143,6 +137,6 @@ pub fn run(args: &LinearizeArgs) -> anyhow::Result<()> {
         s += &matrix_text("Abar_nd", &d_nd.a);
         s += &matrix_text("Bbar_nd", &d_nd.b);
     }
-    print!("{s}");
+    crate::out!("{s}");
     Ok(())
 }

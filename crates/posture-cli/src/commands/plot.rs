@@ -4,9 +4,14 @@
 /// `posture-cli plot`.
 pub fn run(args: &crate::args::PlotArgs) -> anyhow::Result<()> {
     posture_io::check_output_dir("--output", &args.output)?;
+    let outputs: Vec<(&str, std::path::PathBuf)> = posture_io::figures::FIGURES
+        .iter()
+        .map(|f| ("--output", args.output.join(f)))
+        .collect();
+    crate::outputs::distinct(&[("FILE.mcap", args.input.clone())], &outputs)?;
     let run = posture_io::read_run(&args.input).map_err(|e| e.named("FILE.mcap"))?;
     for p in posture_io::write_figures("--output", &args.output, &run)? {
-        println!("wrote {}", p.display());
+        crate::outln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -25,10 +25,14 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
             Scenario::named(&path.to_string_lossy())?
         }
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
+            let text = crate::body_arg::read_input(
+                "--scenario",
+                path,
+                posture_sim::limits::MAX_SCENARIO_BYTES,
+            )
+            .map_err(|e| {
                 InputError(format!(
-                    "invalid --scenario = {}: cannot read it ({e}); built-in scenarios: {}",
-                    path.display(),
+                    "{e}; built-in scenarios: {}",
                     NAMED_SCENARIOS.map(|(n, _)| n).join(", ")
                 ))
             })?;
@@ -42,17 +46,7 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
     } else {
         None
     };
-    let initial_state = match &a.initial_state {
-        None => None,
-        Some(v) if v.len() == 4 => Some([v[0], v[1], v[2], v[3]]),
-        Some(v) => {
-            return Err(InputError(format!(
-                "invalid --initial-state = {}: four comma-separated numbers TH1,TH2,TH1DOT,TH2DOT (rad, rad/s)",
-                v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
-            ))
-            .into())
-        }
-    };
+    let initial_state = a.initial_state;
     let overrides = Overrides {
         body,
         delay: a.delay,
@@ -82,10 +76,9 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
 
 /// Validate everything that does not need the simulation, before any file is created.
 fn check_outputs(a: &SimulateArgs) -> anyhow::Result<()> {
+    posture_sim::limits::check_threads("--threads", a.threads as u64)?;
     if let Some(n) = a.seeds {
-        if n == 0 {
-            return Err(InputError("invalid --seeds = 0: an integer >= 1".into()).into());
-        }
+        posture_sim::limits::check_seeds("--seeds", n as u64)?;
         if a.csv.is_some() {
             return Err(InputError(
                 "invalid --csv with --seeds: a trajectory file needs a single run".into(),
@@ -105,22 +98,7 @@ fn check_outputs(a: &SimulateArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    if let Some(p) = &a.csv {
-        posture_io::check_output_file("--csv", p)?;
-    }
-    if let Some(p) = &a.out {
-        posture_io::check_output_file("--out", p)?;
-        if a.csv.as_deref() == Some(p.as_path()) {
-            return Err(InputError(format!(
-                "invalid --out = {}: the same file as --csv",
-                p.display()
-            ))
-            .into());
-        }
-    }
-    if let Some(d) = &a.plot {
-        posture_io::check_output_dir("--plot", d)?;
-    }
+    crate::outputs::check_simulate_outputs(a)?;
     Ok(())
 }
 
@@ -160,7 +138,7 @@ impl Recorder for CsvRecorder {
             r.status.iterations,
             r.status.fell_back as u8
         )
-        .map_err(|e| format!("cannot write the CSV file: {e}"))
+        .map_err(|e| format!("cannot write {}: {e}", self.file.path().display()))
     }
 }
 
@@ -183,7 +161,7 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
     };
     let mut mcap = match &a.out {
         Some(path) => Some(McapRecorder::new(
-            AtomicFile::create(path)?,
+            AtomicFile::create_seekable(path)?,
             &scenario,
             &crate::provenance(),
             McapOptions::default(),
@@ -226,12 +204,12 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         f.commit()?;
     }
     if a.json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string_pretty(&run_json(&summary, Some(&scenario)))?
         );
     } else {
-        print!("{}", table(&scenario, &summary));
+        crate::out!("{}", table(&scenario, &summary));
     }
     if summary.truncated {
         return Err(Interrupted {
@@ -308,9 +286,9 @@ fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Resu
             "mean": stats.mean,
             "std": stats.std,
         });
-        println!("{}", serde_json::to_string_pretty(&obj)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&obj)?);
     } else {
-        print!("{}", ensemble_table(scenario, &runs, &stats));
+        crate::out!("{}", ensemble_table(scenario, &runs, &stats));
     }
     Ok(())
 }
@@ -318,7 +296,7 @@ fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Resu
 fn scenario_line(s: &Scenario) -> String {
     format!(
         "body {} | controller {:?} (q {}, r1 {}, r2 {}{}) | delays {} s sensory + {} s motor | noise {} ({:?}), sensor noise {} | dt {} s, {} s | plant {:?}, estimator {:?} | seed {}",
-        s.body.name,
+        crate::output::printable(&s.body.name),
         s.controller.kind,
         s.controller.q,
         s.controller.r1,
@@ -408,6 +386,13 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
             );
             if let Some(v) = &s.floor_verdict {
                 let _ = writeln!(o, "        {v}");
+            }
+            if s.metrics_until_s < 2.0 * sc.timing.dt_s {
+                let _ = writeln!(
+                    o,
+                    "        It fell within its first step: the metrics cover {} sample(s) and do not measure sway (no motion to sum: energy 0 or undefined).",
+                    (s.metrics_until_s / sc.timing.dt_s).round()
+                );
             }
         }
         _ => {
@@ -638,7 +623,7 @@ mod tests {
     #[test]
     fn negative_numbers_parse_as_values() {
         let a = args(&["--initial-state", "-0.01,0,0,0", "--noise", "-1"]);
-        assert_eq!(a.initial_state, Some(vec![-0.01, 0.0, 0.0, 0.0]));
+        assert_eq!(a.initial_state, Some([-0.01, 0.0, 0.0, 0.0]));
         assert!(scenario_from_args(&a).is_err());
     }
 
