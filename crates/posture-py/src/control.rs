@@ -94,8 +94,10 @@ pub fn lqr<'py>(
             .map_err(model_err)?;
     let weights = posture_mpc::lqr::LqrWeights { q, r1, r2 };
     let d = py
-        .allow_threads(|| posture_mpc::lqr::design_dense(&delays.augment(&model), &weights))
-        .map_err(mpc_err)?;
+        .allow_threads(|| -> PyResult<_> {
+            let sys = delays.augment_checked(&model).map_err(model_err)?;
+            posture_mpc::lqr::design_dense(&sys, &weights).map_err(mpc_err)
+        })?;
     Ok((
         faer_matrix(py, &d.gain),
         faer_matrix(py, &d.riccati),
@@ -136,7 +138,7 @@ pub fn augmented_system<'py>(
     let body = body_arg(body)?;
     let (model, _) = discrete_nd(&body, dt)?;
     let delays = DelaySteps::from_seconds(sensory_delay, motor_delay, dt).map_err(model_err)?;
-    let sys = delays.augment(&model);
+    let sys = delays.augment_checked(&model).map_err(model_err)?;
     let d = PyDict::new(py);
     d.set_item("A_z", faer_matrix(py, &sys.a))?;
     d.set_item("B_z", faer_matrix(py, &sys.b))?;
@@ -194,7 +196,16 @@ impl PyNqr {
         horizon: f64,
     ) -> PyResult<Self> {
         let body = body_arg(body)?;
-        let p = u32::try_from(p).map_err(|_| invalid("p", p, "an even integer >= 2"))?;
+        let p = u32::try_from(p).map_err(|_| {
+            invalid(
+                "p",
+                p,
+                &format!(
+                    "an even integer in [2, {}]",
+                    posture_mpc::nqr::MAX_COP_POWER
+                ),
+            )
+        })?;
         let weights = NqrWeights { q, r1, r2, p };
         weights.validate().map_err(mpc_err)?;
         let n = horizon_steps(horizon, dt).map_err(mpc_err)?;
@@ -245,7 +256,9 @@ impl PyNqr {
         warm: bool,
         backend: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let x = self.units.state_to_nd(&Vector4::from(state4("x0", &x0)?));
+        let x0 = state4("x0", &x0)?;
+        posture_sim::limits::check_state("x0", &x0).map_err(crate::errors::sim_err)?;
+        let x = self.units.state_to_nd(&Vector4::from(x0));
         let start = if warm { Start::Warm } else { Start::Cold };
         if !matches!(backend, "auto" | "newton" | "clarabel") {
             return Err(invalid(

@@ -49,9 +49,13 @@ pub fn metrics_err(e: MetricsError) -> PyErr {
     classified(e.is_bad_input(), e.to_string())
 }
 
-/// `SimError` to a Python exception.
+/// `SimError` to a Python exception; a recorder that failed (an output file that cannot be
+/// written, a full disk) is an `OSError`, not a solver failure.
 pub fn sim_err(e: SimError) -> PyErr {
-    classified(e.is_bad_input(), e.to_string())
+    match e {
+        SimError::Recorder(m) => PyOSError::new_err(m),
+        e => classified(e.is_bad_input(), e.to_string()),
+    }
 }
 
 /// `IoError` to a Python exception: `ValueError` for bad input (a file that is not one of

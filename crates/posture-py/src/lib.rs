@@ -16,6 +16,7 @@ mod body;
 mod control;
 mod convert;
 mod errors;
+mod interrupt;
 mod io;
 mod linear;
 mod metrics;
@@ -26,6 +27,10 @@ mod simulate;
 #[pymodule]
 fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // Load numpy's C API now, while no signal is pending: loading it later (in the first
+    // call that returns an array) runs Python code that a pending Ctrl-C interrupts, which
+    // numpy's binding turns into a panic instead of a KeyboardInterrupt.
+    let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("SolverError", py.get_type::<errors::SolverError>())?;
     m.add_class::<body::PyBody>()?;

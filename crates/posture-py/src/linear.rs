@@ -22,6 +22,7 @@ pub fn linearize<'py>(
     let nd = si.nondimensional(&units).map_err(model_err)?;
     let disc = match dt {
         Some(dt) => {
+            posture_model::check_dt_s("dt", dt).map_err(model_err)?;
             let d_si = si.discretize(dt).map_err(model_err)?;
             let d_nd = nd.discretize(units.time_to_nd(dt)).map_err(model_err)?;
             Some((dt, d_si, d_nd))

@@ -8,6 +8,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{columns, count, rows, to_py};
 use crate::errors::sim_err;
+use crate::interrupt::run_interruptible;
 use crate::scenario::{scenario_arg, PyScenario};
 
 /// The summary of one closed-loop run (what ``simulate_many`` returns per scenario, and the
@@ -231,9 +232,11 @@ pub fn simulate(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PySimulationResult>> {
     let sc = scenario_arg(scenario, kwargs)?;
-    let (summary, traj) = py
-        .allow_threads(|| posture_sim::simulate(&sc))
-        .map_err(sim_err)?;
+    let (summary, traj) = run_interruptible(py, |stop| {
+        let mut traj = Trajectory::default();
+        posture_sim::run(&sc, &mut traj, Some(stop)).map(|s| (s, traj))
+    })?
+    .map_err(sim_err)?;
     let sub = PySimulationResult::new(py, traj);
     let base = PyRunSummary::new(py, summary, sc)?;
     Py::new(py, PyClassInitializer::from(base).add_subclass(sub))
@@ -266,11 +269,13 @@ pub fn simulate_many<'py>(
     threads: i64,
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;
+    let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
     let scs: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
     drop(scenarios);
-    let runs = py
-        .allow_threads(|| posture_sim::ensemble::simulate_many(&scs, threads, &|| {}))
-        .map_err(sim_err)?;
+    let runs = run_interruptible(py, |stop| {
+        posture_sim::simulate_many_until(&scs, threads, &|| {}, Some(stop))
+    })?
+    .map_err(sim_err)?;
     let list = PyList::empty(py);
     for ((summary, traj), sc) in runs.into_iter().zip(scs) {
         let sub = PySimulationResult::new(py, traj);
@@ -300,12 +305,15 @@ pub fn simulate_ensemble<'py>(
     threads: i64,
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;
-    let n = count("n", n, "an integer >= 1")?;
+    let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
+    let n = count("n", n, &format!("an integer in [1, {}]", posture_sim::limits::MAX_SEEDS))?;
+    let n = posture_sim::limits::check_seeds("n", n as u64).map_err(sim_err)?;
     let sc = scenario.inner.clone();
     drop(scenario);
-    let runs = py
-        .allow_threads(|| posture_sim::run_ensemble(&sc, n, threads, &|| {}))
-        .map_err(sim_err)?;
+    let runs = run_interruptible(py, |stop| {
+        posture_sim::run_ensemble_until(&sc, n, threads, &|| {}, Some(stop))
+    })?
+    .map_err(sim_err)?;
     let scs = (0..n as u64)
         .map(|i| Scenario {
             seed: sc.seed.wrapping_add(i),
