@@ -53,10 +53,25 @@ fn main() -> ExitCode {
         Err(err) if is_broken_pipe(&err) => ExitCode::from(EXIT_BROKEN_PIPE),
         Err(err) => {
             // Not eprintln!: a closed stderr must not turn an error into a panic.
-            let _ = writeln!(std::io::stderr(), "error: {err:#}");
+            let _ = writeln!(std::io::stderr(), "error: {}", message(&err));
             ExitCode::from(exit_code(&err))
         }
     }
+}
+
+/// `err` and its causes joined by `: `, as `{:#}` writes them, except that a cause whose text
+/// already ends the message (an I/O error whose message quotes its source) is not repeated:
+/// `cannot write /dev/full: No space left on device (os error 28)`, once.
+fn message(err: &anyhow::Error) -> String {
+    let mut s = err.to_string();
+    for cause in err.chain().skip(1) {
+        let t = cause.to_string();
+        if !s.ends_with(&t) {
+            s += ": ";
+            s += &t;
+        }
+    }
+    s
 }
 
 /// Exit code when standard output was closed by its reader: `128 + SIGPIPE`.

@@ -134,6 +134,7 @@ fn special_outputs_are_written_through_never_replaced() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("/dev/full") && e.contains("No space"), "{e}");
+    assert_eq!(e.matches("No space").count(), 1, "the cause said once: {e}");
     assert!(!e.to_lowercase().contains("solver"), "{e}");
     let full = std::fs::symlink_metadata("/dev/full").unwrap();
     assert!(full.file_type().is_char_device());
@@ -202,7 +203,7 @@ fn absurd_values_are_refused_up_front() {
         (vec!["simulate", "--seeds", "18446744073709551615"], vec!["--seeds", "10000"]),
         (vec!["simulate", "--seeds", "1000000000"], vec!["--seeds"]),
         (vec!["simulate", "--seeds", "2", "--threads", "1000000"], vec!["--threads"]),
-        (vec!["simulate", "--delay", "1e7"], vec!["sensory_delay", "1e7", "[0, 2]"]),
+        (vec!["simulate", "--delay", "1e7"], vec!["sensory_delay", "10000000", "[0, 2]"]),
         (vec!["simulate", "--delay", "1e5"], vec!["sensory_delay"]),
         (vec!["simulate", "--sensory-delay", "1e12"], vec!["sensory_delay", "1e12"]),
         (vec!["simulate", "--horizon", "1e6"], vec!["horizon_s"]),
@@ -270,6 +271,7 @@ fn closed_or_full_stdout_is_not_a_panic() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("standard output") && !e.contains("panicked"), "{e}");
+    assert_eq!(e.matches("No space").count(), 1, "the cause said once: {e}");
 }
 
 /// Issue item 10: failed runs leave no temporary file; a 245-character file name works
