@@ -104,13 +104,19 @@ fn special_outputs_are_written_through_never_replaced() {
     let got = reader.join().unwrap();
     assert!(got.starts_with("t_s,theta1_rad"), "{got:.80}");
     assert_eq!(got.lines().count(), 21, "header and 20 steps");
-    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
     no_leftovers(&d, "FIFO");
 
     // MCAP needs seeks: a FIFO is refused up front (and stays a FIFO).
     let o = run_in(&d, &["simulate", "--duration", "0.2", "--out", "pipe.csv"]);
     refused(&o, &["--out", "FIFO", "regular file"], "--out FIFO");
-    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
 
     // A symbolic link to a regular file: the target is replaced, the link stays a link.
     std::fs::write(d.join("target.csv"), "old").unwrap();
@@ -125,7 +131,10 @@ fn special_outputs_are_written_through_never_replaced() {
 
     // A dangling link is refused.
     std::os::unix::fs::symlink("nowhere/x.csv", d.join("dangling.csv")).unwrap();
-    let o = run_in(&d, &["simulate", "--duration", "0.2", "--csv", "dangling.csv"]);
+    let o = run_in(
+        &d,
+        &["simulate", "--duration", "0.2", "--csv", "dangling.csv"],
+    );
     refused(&o, &["--csv", "symbolic link"], "dangling link");
 
     // A device: /dev/full is written through, its "no space" is an I/O error naming it, and
@@ -152,13 +161,41 @@ fn outputs_equal_to_inputs_are_refused() {
     std::fs::create_dir(d.join("sub")).unwrap();
     std::os::unix::fs::symlink("s.toml", d.join("alias.toml")).unwrap();
     let cases: Vec<(Vec<&str>, &[&str])> = vec![
-        (vec!["--scenario", "s.toml", "--out", "s.toml"], &["--out", "--scenario"]),
-        (vec!["--scenario", "s.toml", "--csv", "./sub/../s.toml"], &["--csv", "--scenario"]),
-        (vec!["--scenario", "s.toml", "--csv", "alias.toml"], &["--csv", "--scenario"]),
-        (vec!["--body-file", "b.toml", "--csv", "b.toml", "--duration", "0.2"], &["--csv", "--body-file"]),
-        (vec!["--csv", "a.csv", "--out", "./a.csv", "--duration", "0.2"], &["--out", "--csv"]),
-        (vec!["--csv", "a.csv", "--plot", "a.csv", "--duration", "0.2"], &["--plot", "--csv"]),
-        (vec!["--csv", "sub/cop.svg", "--plot", "sub", "--duration", "0.2"], &["--plot", "--csv"]),
+        (
+            vec!["--scenario", "s.toml", "--out", "s.toml"],
+            &["--out", "--scenario"],
+        ),
+        (
+            vec!["--scenario", "s.toml", "--csv", "./sub/../s.toml"],
+            &["--csv", "--scenario"],
+        ),
+        (
+            vec!["--scenario", "s.toml", "--csv", "alias.toml"],
+            &["--csv", "--scenario"],
+        ),
+        (
+            vec![
+                "--body-file",
+                "b.toml",
+                "--csv",
+                "b.toml",
+                "--duration",
+                "0.2",
+            ],
+            &["--csv", "--body-file"],
+        ),
+        (
+            vec!["--csv", "a.csv", "--out", "./a.csv", "--duration", "0.2"],
+            &["--out", "--csv"],
+        ),
+        (
+            vec!["--csv", "a.csv", "--plot", "a.csv", "--duration", "0.2"],
+            &["--plot", "--csv"],
+        ),
+        (
+            vec!["--csv", "sub/cop.svg", "--plot", "sub", "--duration", "0.2"],
+            &["--plot", "--csv"],
+        ),
     ];
     for (args, words) in cases {
         let mut v = vec!["simulate"];
@@ -174,10 +211,16 @@ fn outputs_equal_to_inputs_are_refused() {
         no_leftovers(&d, &args.join(" "));
     }
     // plot: an output figure equal to the input.
-    let o = run_in(&d, &["simulate", "--duration", "0.2", "--out", "figs/cop.svg"]);
+    let o = run_in(
+        &d,
+        &["simulate", "--duration", "0.2", "--out", "figs/cop.svg"],
+    );
     assert_eq!(o.status.code(), Some(2), "no figs dir yet: {}", stderr(&o));
     std::fs::create_dir(d.join("figs")).unwrap();
-    let o = run_in(&d, &["simulate", "--duration", "0.2", "--out", "figs/cop.svg"]);
+    let o = run_in(
+        &d,
+        &["simulate", "--duration", "0.2", "--out", "figs/cop.svg"],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run_in(&d, &["plot", "figs/cop.svg", "-o", "figs"]);
     refused(&o, &["--output", "FILE.mcap"], "plot onto its input");
@@ -195,43 +238,111 @@ fn absurd_values_are_refused_up_front() {
         "initial_state = [0.1, 0.2, 0.3, 0.4, \"junk\", {a=1}]\n",
     )
     .unwrap();
-    std::fs::write(d.join("five.toml"), "initial_state = [0.1, 0.2, 0.3, 0.4, 0.5]\n").unwrap();
+    std::fs::write(
+        d.join("five.toml"),
+        "initial_state = [0.1, 0.2, 0.3, 0.4, 0.5]\n",
+    )
+    .unwrap();
     std::fs::write(d.join("bodytab.toml"), "[body]\nfoo = 1\n").unwrap();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
-        (vec!["linearize", "--body-file", "heavy.toml"], vec!["trunk.mass", "1e300"]),
-        (vec!["simulate", "--body-file", "heavy.toml"], vec!["trunk.mass", "1e300"]),
-        (vec!["simulate", "--seeds", "18446744073709551615"], vec!["--seeds", "10000"]),
+        (
+            vec!["linearize", "--body-file", "heavy.toml"],
+            vec!["trunk.mass", "1e300"],
+        ),
+        (
+            vec!["simulate", "--body-file", "heavy.toml"],
+            vec!["trunk.mass", "1e300"],
+        ),
+        (
+            vec!["simulate", "--seeds", "18446744073709551615"],
+            vec!["--seeds", "10000"],
+        ),
         (vec!["simulate", "--seeds", "1000000000"], vec!["--seeds"]),
-        (vec!["simulate", "--seeds", "2", "--threads", "1000000"], vec!["--threads"]),
-        (vec!["simulate", "--delay", "1e7"], vec!["sensory_delay", "10000000", "[0, 2]"]),
+        (
+            vec!["simulate", "--seeds", "2", "--threads", "1000000"],
+            vec!["--threads"],
+        ),
+        (
+            vec!["simulate", "--delay", "1e7"],
+            vec!["sensory_delay", "10000000", "[0, 2]"],
+        ),
         (vec!["simulate", "--delay", "1e5"], vec!["sensory_delay"]),
-        (vec!["simulate", "--sensory-delay", "1e12"], vec!["sensory_delay", "1e12"]),
+        (
+            vec!["simulate", "--sensory-delay", "1e12"],
+            vec!["sensory_delay", "1e12"],
+        ),
         (vec!["simulate", "--horizon", "1e6"], vec!["horizon_s"]),
         (vec!["simulate", "--duration", "1e6"], vec!["duration_s"]),
-        (vec!["simulate", "--duration", "1e6", "--controller", "lqr"], vec!["duration_s"]),
-        (vec!["simulate", "--duration", "0.005"], vec!["duration_s", "dt_s"]),
-        (vec!["simulate", "--dt", "1e-300"], vec!["timing.dt_s", "1e-300"]),
+        (
+            vec!["simulate", "--duration", "1e6", "--controller", "lqr"],
+            vec!["duration_s"],
+        ),
+        (
+            vec!["simulate", "--duration", "0.005"],
+            vec!["duration_s", "dt_s"],
+        ),
+        (
+            vec!["simulate", "--dt", "1e-300"],
+            vec!["timing.dt_s", "1e-300"],
+        ),
         (vec!["linearize", "--dt", "50"], vec!["--dt", "50"]),
         (vec!["linearize", "--dt", "1000"], vec!["--dt"]),
-        (vec!["simulate", "--scenario", "junk.toml"], vec!["initial_state", "four"]),
-        (vec!["simulate", "--scenario", "five.toml"], vec!["initial_state", "four"]),
-        (vec!["simulate", "--scenario", "bodytab.toml"], vec!["scenario", "`body`", "foo"]),
-        (vec!["simulate", "--q", "1e308"], vec!["controller.q", "1e308"]),
-        (vec!["simulate", "--r2", "1e308"], vec!["controller.r2", "1e308"]),
-        (vec!["simulate", "--sensor-noise", "1e308"], vec!["noise.sensor_sigma", "1e308"]),
-        (vec!["simulate", "--noise", "100"], vec!["noise.sigma", "100"]),
         (
-            vec!["simulate", "--initial-state", "0,0", "--initial-state", "0,0"],
+            vec!["simulate", "--scenario", "junk.toml"],
+            vec!["initial_state", "four"],
+        ),
+        (
+            vec!["simulate", "--scenario", "five.toml"],
+            vec!["initial_state", "four"],
+        ),
+        (
+            vec!["simulate", "--scenario", "bodytab.toml"],
+            vec!["scenario", "`body`", "foo"],
+        ),
+        (
+            vec!["simulate", "--q", "1e308"],
+            vec!["controller.q", "1e308"],
+        ),
+        (
+            vec!["simulate", "--r2", "1e308"],
+            vec!["controller.r2", "1e308"],
+        ),
+        (
+            vec!["simulate", "--sensor-noise", "1e308"],
+            vec!["noise.sensor_sigma", "1e308"],
+        ),
+        (
+            vec!["simulate", "--noise", "100"],
+            vec!["noise.sigma", "100"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--initial-state",
+                "0,0",
+                "--initial-state",
+                "0,0",
+            ],
             vec!["--initial-state"],
         ),
-        (vec!["simulate", "--initial-state", "0,0,0,0,0"], vec!["--initial-state"]),
-        (vec!["simulate", "--cop-power", "34"], vec!["cop_power", "32"]),
+        (
+            vec!["simulate", "--initial-state", "0,0,0,0,0"],
+            vec!["--initial-state"],
+        ),
+        (
+            vec!["simulate", "--cop-power", "34"],
+            vec!["cop_power", "32"],
+        ),
     ];
     for (args, words) in cases {
         let t0 = Instant::now();
         let o = run_in(&d, &args);
         refused(&o, &words, &args.join(" "));
-        assert!(!stderr(&o).contains("00000000000"), "{args:?}: {}", stderr(&o));
+        assert!(
+            !stderr(&o).contains("00000000000"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
         assert!(
             t0.elapsed() < Duration::from_secs(20),
             "{args:?} took {:?}: not refused up front",
@@ -270,7 +381,10 @@ fn closed_or_full_stdout_is_not_a_panic() {
     let o = wait(child, "/dev/full");
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
-    assert!(e.contains("standard output") && !e.contains("panicked"), "{e}");
+    assert!(
+        e.contains("standard output") && !e.contains("panicked"),
+        "{e}"
+    );
     assert_eq!(e.matches("No space").count(), 1, "the cause said once: {e}");
 }
 
@@ -296,7 +410,13 @@ fn temporary_files_never_stay_and_long_names_work() {
     let t0 = Instant::now();
     let o = run_in(
         &d,
-        &["simulate", "--duration", "600", "--plot", "/proc/posture-figs"],
+        &[
+            "simulate",
+            "--duration",
+            "600",
+            "--plot",
+            "/proc/posture-figs",
+        ],
     );
     refused(&o, &["--plot", "cannot create files"], "--plot /proc/...");
     assert!(t0.elapsed() < Duration::from_secs(20), "{:?}", t0.elapsed());
@@ -315,7 +435,10 @@ fn control_characters_in_names_are_escaped() {
     let o = run_in(&d, &["linearize", "--body-file", "evil.toml"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(!out.contains('\u{1b}') && !out.contains('\u{7}'), "raw control characters");
+    assert!(
+        !out.contains('\u{1b}') && !out.contains('\u{7}'),
+        "raw control characters"
+    );
     assert!(out.contains("evil\\u{1b}[31m\\u{7}\\nname"), "{out:.200}");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -353,7 +476,16 @@ fn plot_of_absurd_values_is_refused() {
 #[test]
 fn a_fall_in_the_first_step_says_so() {
     let d = tmpdir("fall");
-    let o = run_in(&d, &["simulate", "--initial-state", "0.9,0,0,0", "--duration", "1"]);
+    let o = run_in(
+        &d,
+        &[
+            "simulate",
+            "--initial-state",
+            "0.9,0,0,0",
+            "--duration",
+            "1",
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("fell within its first step"), "{out}");

@@ -69,14 +69,22 @@ fn resolve(name: &str, path: &Path) -> Result<Target> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Ok(Target::Regular(path.to_path_buf()))
         }
-        Err(e) => return Err(IoError::output(name, path, format!("cannot inspect it ({e})"))),
+        Err(e) => {
+            return Err(IoError::output(
+                name,
+                path,
+                format!("cannot inspect it ({e})"),
+            ))
+        }
     };
     let (real, meta) = if meta.file_type().is_symlink() {
         let real = std::fs::canonicalize(path).map_err(|e| {
             IoError::output(
                 name,
                 path,
-                format!("a symbolic link whose target cannot be resolved ({e}); give the target itself"),
+                format!(
+                    "a symbolic link whose target cannot be resolved ({e}); give the target itself"
+                ),
             )
         })?;
         let m = std::fs::metadata(&real)

@@ -31,8 +31,8 @@ pub mod mcap;
 pub mod run;
 mod scenario_view;
 
-pub use atomic::{check_output_dir, check_output_file, AtomicFile};
 pub use atomic::{check_distinct, check_seekable_output_file, file_identity};
+pub use atomic::{check_output_dir, check_output_file, AtomicFile};
 pub use error::{IoError, Result};
 pub use figures::{render, write_figures, FIGURES};
 pub use mcap::{read_run, read_run_bytes, write_run, McapOptions, McapRecorder, Provenance};

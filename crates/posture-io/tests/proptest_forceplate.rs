@@ -75,7 +75,10 @@ fn analyze(r: posture_io::forceplate::Result<CopRecording>, text: &str) {
 fn check_all(text: &str) {
     analyze(parse_bds(text, Path::new("t.txt")), text);
     analyze(parse_table(text, Path::new("t.csv"), &cop_options()), text);
-    analyze(parse_table(text, Path::new("t.tsv"), &forces_options()), text);
+    analyze(
+        parse_table(text, Path::new("t.tsv"), &forces_options()),
+        text,
+    );
 }
 
 proptest! {

@@ -26,8 +26,8 @@ pub use lqg::{
     ClosedLoopPole, LoopPart, LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights,
     TaggedPole,
 };
-pub use lqr::{DenseLqrDesign, Lqr, LqrDesign, LqrWeights};
 pub use lqr::{check_weights, MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
+pub use lqr::{DenseLqrDesign, Lqr, LqrDesign, LqrWeights};
 pub use nqr::{Nqr, NqrSettings, NqrSolution, NqrSolver, NqrStatus, NqrWeights};
 pub use riccati::{CareSolution, DareSolution, DareSolutionFixed, RiccatiSettings};
 

@@ -93,11 +93,10 @@ pub fn lqr<'py>(
         DelaySteps::from_seconds(sensory_delay.unwrap_or(0.0), motor_delay.unwrap_or(0.0), dt)
             .map_err(model_err)?;
     let weights = posture_mpc::lqr::LqrWeights { q, r1, r2 };
-    let d = py
-        .allow_threads(|| -> PyResult<_> {
-            let sys = delays.augment_checked(&model).map_err(model_err)?;
-            posture_mpc::lqr::design_dense(&sys, &weights).map_err(mpc_err)
-        })?;
+    let d = py.allow_threads(|| -> PyResult<_> {
+        let sys = delays.augment_checked(&model).map_err(model_err)?;
+        posture_mpc::lqr::design_dense(&sys, &weights).map_err(mpc_err)
+    })?;
     Ok((
         faer_matrix(py, &d.gain),
         faer_matrix(py, &d.riccati),

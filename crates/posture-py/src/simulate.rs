@@ -306,7 +306,11 @@ pub fn simulate_ensemble<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;
     let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
-    let n = count("n", n, &format!("an integer in [1, {}]", posture_sim::limits::MAX_SEEDS))?;
+    let n = count(
+        "n",
+        n,
+        &format!("an integer in [1, {}]", posture_sim::limits::MAX_SEEDS),
+    )?;
     let n = posture_sim::limits::check_seeds("n", n as u64).map_err(sim_err)?;
     let sc = scenario.inner.clone();
     drop(scenario);

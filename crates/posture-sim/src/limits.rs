@@ -13,8 +13,8 @@
 //! low enough that no accepted input exhausts memory or runs for days.
 
 pub use posture_model::{
-    GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS,
-    MAX_DT_S, MAX_NAME_CHARS, MIN_DT_S, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
+    GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS, MAX_DT_S,
+    MAX_NAME_CHARS, MIN_DT_S, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
 };
 pub use posture_mpc::nqr::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
 pub use posture_mpc::{MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
@@ -124,7 +124,9 @@ pub fn parse_state(name: &str, text: &str) -> Result<[f64; 4]> {
                 shown,
                 if text.chars().count() > 80 { "..." } else { "" }
             ),
-            format!("four comma-separated finite numbers TH1,TH2,TH1DOT,TH2DOT (rad, rad/s): {why}"),
+            format!(
+                "four comma-separated finite numbers TH1,TH2,TH1DOT,TH2DOT (rad, rad/s): {why}"
+            ),
         )
     };
     let fields: Vec<&str> = text.split(',').collect();
@@ -134,9 +136,12 @@ pub fn parse_state(name: &str, text: &str) -> Result<[f64; 4]> {
     let mut x = [0.0; 4];
     for (xi, f) in x.iter_mut().zip(&fields) {
         let f = f.trim();
-        *xi = f
-            .parse::<f64>()
-            .map_err(|_| bad(&format!("{:?} is not a number", f.escape_debug().to_string())))?;
+        *xi = f.parse::<f64>().map_err(|_| {
+            bad(&format!(
+                "{:?} is not a number",
+                f.escape_debug().to_string()
+            ))
+        })?;
         if !xi.is_finite() {
             return Err(bad(&format!("{f} is not finite")));
         }
@@ -154,7 +159,15 @@ mod tests {
             parse_state("s", "0.1, -0.2,0,3").unwrap(),
             [0.1, -0.2, 0.0, 3.0]
         );
-        for bad in ["", "0,0", "0,0,0,0,0", "0,0,,0", "a,0,0,0", "inf,0,0,0", "nan,0,0,0"] {
+        for bad in [
+            "",
+            "0,0",
+            "0,0,0,0,0",
+            "0,0,,0",
+            "a,0,0,0",
+            "inf,0,0,0",
+            "nan,0,0,0",
+        ] {
             let e = parse_state("--initial-state", bad).unwrap_err();
             assert!(
                 e.is_bad_input() && e.to_string().contains("--initial-state"),

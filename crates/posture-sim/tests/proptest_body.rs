@@ -16,7 +16,10 @@ fn check(text: &str) {
         Ok(b) => {
             b.validate().expect("a parsed body validates");
             let lin = LinearModel::linearize(&b).unwrap_or_else(|e| panic!("{text:?}: {e}"));
-            assert!(lin.poles().iter().all(|p| p.re.is_finite() && p.im.is_finite()));
+            assert!(lin
+                .poles()
+                .iter()
+                .all(|p| p.re.is_finite() && p.im.is_finite()));
             DiscreteModel::dimensionless(&b, 0.01).unwrap_or_else(|e| panic!("{text:?}: {e}"));
         }
         Err(e) => {

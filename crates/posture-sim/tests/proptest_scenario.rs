@@ -81,7 +81,10 @@ fn the_examples_of_the_issue_are_errors() {
         assert!(e.is_bad_input(), "{text}: {e}");
         let m = e.to_string();
         assert!(m.len() < 400, "{text}: a long message: {m}");
-        assert!(!m.contains("00000000000000000000"), "{text}: unreadable number: {m}");
+        assert!(
+            !m.contains("00000000000000000000"),
+            "{text}: unreadable number: {m}"
+        );
     }
     assert_eq!(
         Scenario::from_toml_str("initial_state = [0.1, 0, 0, 0]")

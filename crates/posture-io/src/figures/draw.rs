@@ -337,7 +337,10 @@ pub(super) fn sdf_figure(d: &PlotData) -> Result<String> {
                 .flat_map(|f| [&f.short_term, &f.long_term])
                 .flat_map(|l| [l.value_at(l.start_s), l.value_at(l.end_s)])
                 .collect();
-            let (lo, hi) = range_of("the stabilogram diffusion function", [curve.msd_mm2.as_slice(), fit_ends.as_slice()])?;
+            let (lo, hi) = range_of(
+                "the stabilogram diffusion function",
+                [curve.msd_mm2.as_slice(), fit_ends.as_slice()],
+            )?;
             let caption = match &d.sdf_fit {
                 Some(f) => format!(
                     "critical point {:.3} s, {:.4} mm²; D_short {:.4} mm²/s, D_long {:.4} mm²/s",
