@@ -44,6 +44,10 @@ pub fn read_run(path: &Path) -> Result<RunFile> {
     read_run_bytes(&bytes, path)
 }
 
+/// Largest uncompressed size of one chunk read, bytes: the writer's chunks are under a
+/// megabyte; a larger declared size is a corrupt file, refused before it is allocated.
+pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
 /// [`read_run`] of the bytes of an MCAP file already in memory; `path` names it in errors.
 pub fn read_run_bytes(bytes: &[u8], path: &Path) -> Result<RunFile> {
     let bad = |reason: String| IoError::InvalidFile {
@@ -59,6 +63,16 @@ pub fn read_run_bytes(bytes: &[u8], path: &Path) -> Result<RunFile> {
         mcap::read::LinearReader::new(bytes).map_err(|e| bad(format!("not an MCAP file ({e})")))?
     {
         let record = record.map_err(|e| bad(format!("corrupt MCAP file ({e})")))?;
+        // The message stream below allocates a chunk's declared uncompressed size up front
+        // (mcap 0.26 sets no limit there): a corrupt size aborted the process on allocation.
+        if let mcap::records::Record::Chunk { header, .. } = &record {
+            if header.uncompressed_size > MAX_CHUNK_BYTES {
+                return Err(bad(format!(
+                    "corrupt MCAP file (a chunk declares {} bytes uncompressed; at most {MAX_CHUNK_BYTES} are read)",
+                    header.uncompressed_size
+                )));
+            }
+        }
         let mcap::records::Record::Metadata(m) = record else {
             continue;
         };
@@ -147,34 +161,72 @@ fn sdf_as_the_closed_loop(cop_m: &[f64], dt_s: f64) -> Option<SdfCurve> {
 }
 
 fn read_messages(bytes: &[u8], bad: &dyn Fn(String) -> IoError) -> Result<Channels> {
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
     fn parse<T: DeserializeOwned>(
         out: &mut Vec<T>,
-        m: &mcap::Message<'_>,
+        topic: &str,
+        log_time: u64,
+        data: &[u8],
         bad: &dyn Fn(String) -> IoError,
     ) -> Result<()> {
-        let v = serde_json::from_slice(&m.data).map_err(|e| {
+        let v = serde_json::from_slice(data).map_err(|e| {
             bad(format!(
-                "message on {} at {} ns is not a message of this version of posture ({e})",
-                m.channel.topic, m.log_time
+                "message on {topic} at {log_time} ns is not a message of this version of posture ({e})"
             ))
         })?;
         out.push(v);
         Ok(())
     }
     let mut ch = Channels::default();
-    let stream =
-        mcap::MessageStream::new(bytes).map_err(|e| bad(format!("not an MCAP file ({e})")))?;
-    for m in stream {
-        let m = m.map_err(|e| bad(format!("corrupt MCAP file ({e})")))?;
-        match m.channel.topic.as_str() {
-            TOPIC_STATE => parse(&mut ch.state, &m, bad)?,
-            TOPIC_ESTIMATE => parse(&mut ch.estimate, &m, bad)?,
-            TOPIC_MEASUREMENT => parse(&mut ch.measurement, &m, bad)?,
-            TOPIC_TORQUE => parse(&mut ch.torque, &m, bad)?,
-            TOPIC_COP => parse(&mut ch.cop, &m, bad)?,
-            TOPIC_NOISE => parse(&mut ch.noise, &m, bad)?,
-            TOPIC_SOLVER => parse(&mut ch.solver, &m, bad)?,
-            _ => {}
+    // mcap's MessageStream sets no limit on the length of a record inside a chunk and
+    // allocates it up front: a corrupt length aborted the process. This loop is that stream
+    // with every record (in or out of a chunk) limited to MAX_CHUNK_BYTES and chunk CRCs
+    // checked before their records are parsed.
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_record_length_limit(bytes.len().max(MAX_CHUNK_BYTES as usize))
+            .with_validate_chunk_crcs(true),
+    );
+    let corrupt = |e: mcap::McapError| bad(format!("corrupt MCAP file ({e})"));
+    let mut topics: std::collections::HashMap<u16, String> = std::collections::HashMap::new();
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        match event.map_err(corrupt)? {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { data, opcode } => {
+                match mcap::parse_record(opcode, data).map_err(corrupt)? {
+                    mcap::records::Record::Channel(c) => {
+                        topics.insert(c.id, c.topic);
+                    }
+                    mcap::records::Record::Message { header, data } => {
+                        let topic = topics.get(&header.channel_id).ok_or_else(|| {
+                            bad(format!(
+                                "corrupt MCAP file (a message on unknown channel {})",
+                                header.channel_id
+                            ))
+                        })?;
+                        let t = header.log_time;
+                        match topic.as_str() {
+                            TOPIC_STATE => parse(&mut ch.state, topic, t, &data, bad)?,
+                            TOPIC_ESTIMATE => parse(&mut ch.estimate, topic, t, &data, bad)?,
+                            TOPIC_MEASUREMENT => {
+                                parse(&mut ch.measurement, topic, t, &data, bad)?
+                            }
+                            TOPIC_TORQUE => parse(&mut ch.torque, topic, t, &data, bad)?,
+                            TOPIC_COP => parse(&mut ch.cop, topic, t, &data, bad)?,
+                            TOPIC_NOISE => parse(&mut ch.noise, topic, t, &data, bad)?,
+                            TOPIC_SOLVER => parse(&mut ch.solver, topic, t, &data, bad)?,
+                            _ => {}
+                        }
+                    }
+                    _ => {}
+                }
+            }
         }
     }
     Ok(ch)
