@@ -176,6 +176,58 @@ mod tests {
         }
     }
 
+    /// The README's "Limits" table quotes these constants; a changed constant must change
+    /// the table (each row's range is written here from the constants themselves).
+    #[test]
+    fn the_readme_table_quotes_the_constants() {
+        let readme = include_str!("../../../README.md");
+        let (h0, h1) = HEIGHT_RANGE_M;
+        let (g0, g1) = GRAVITY_RANGE_M_S2;
+        let (m0, m1) = SEGMENT_MASS_RANGE_KG;
+        let (r0, r1) = TORQUE_WEIGHT_RANGE;
+        let rows = [
+            format!(
+                "{} .. {} s (`MIN_DT_S`, `MAX_DT_S`)",
+                posture_model::Num(MIN_DT_S),
+                MAX_DT_S
+            ),
+            format!(
+                "`dt` .. {MAX_DURATION_S} s (`MAX_DURATION_S`), at most {MAX_STEPS:e} steps (`MAX_STEPS`)"
+            ),
+            format!("at most {MAX_NQR_WORK:e} (`MAX_NQR_WORK`)"),
+            format!(
+                "0 .. {MAX_DELAY_S} s each (`MAX_DELAY_S`), a multiple of `dt`, at most {MAX_DELAY_STEPS} steps (`MAX_DELAY_STEPS`)"
+            ),
+            format!("at most {MAX_AUGMENTED_DIM} (`MAX_AUGMENTED_DIM`)"),
+            format!(
+                "(0, {MAX_HORIZON_S}] s (`MAX_HORIZON_S`), a multiple of `dt`, at most {MAX_HORIZON_STEPS} steps (`MAX_HORIZON_STEPS`)"
+            ),
+            format!("0 .. {MAX_COP_WEIGHT:e} (`MAX_COP_WEIGHT`)"),
+            format!("{r0:e} .. {r1:e} (`TORQUE_WEIGHT_RANGE`)"),
+            format!("even, 2 .. {MAX_COP_POWER} (`MAX_COP_POWER`)"),
+            format!("0 .. {MAX_NOISE_SIGMA} (`MAX_NOISE_SIGMA`)"),
+            format!("0 .. {MAX_SENSOR_SIGMA} (`MAX_SENSOR_SIGMA`)"),
+            format!(
+                "angles below {MAX_INITIAL_ANGLE_RAD} rad, rates below {MAX_INITIAL_RATE_RAD_S} rad/s"
+            ),
+            format!("1 .. {MAX_SEEDS} (`MAX_SEEDS`)"),
+            format!("0 .. {MAX_THREADS} (`MAX_THREADS`"),
+            format!("{h0} .. {h1} m (`HEIGHT_RANGE_M`)"),
+            format!("{g0} .. {g1} m/s^2 (`GRAVITY_RANGE_M_S2`)"),
+            format!("{m0} .. {m1} kg (0 .. {m1} kg) (`SEGMENT_MASS_RANGE_KG`)"),
+            format!("{MIN_SEGMENT_LENGTH_M} .. {h1} m (`MIN_SEGMENT_LENGTH_M`, `HEIGHT_RANGE_M`)"),
+            format!("at most {MAX_NAME_CHARS} characters"),
+            format!(
+                "magnitude at most {:e} (`MAX_SAMPLE_MAGNITUDE`)",
+                posture_metrics::MAX_SAMPLE_MAGNITUDE
+            ),
+        ];
+        for row in rows {
+            assert!(readme.contains(&row), "README's Limits table lacks `{row}`");
+        }
+        assert_eq!(MAX_SCENARIO_BYTES, 1 << 20, "the README says 1 MiB");
+    }
+
     #[test]
     fn limits_are_inclusive_where_documented() {
         assert!(check_seeds("seeds", 0).is_err());
