@@ -53,7 +53,7 @@ pub mod xcorr;
 pub use cop::{
     cop_axis_metrics, cop_metrics, mean_frequency_hz, mean_speed_mm_s, CopAxisMetrics, CopMetrics,
 };
-pub use error::{MetricsError, Result};
+pub use error::{MetricsError, Result, MAX_SAMPLE_MAGNITUDE};
 pub use fit::{
     fit_sdf, fit_sdf_default, fit_sdf_regions, FittedLine, SdfFit, SdfFitOptions, SdfRegions,
     CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,

@@ -27,6 +27,7 @@ pub mod ensemble;
 pub mod error;
 pub mod floor;
 pub mod lqg;
+pub mod limits;
 pub mod noise;
 pub mod overrides;
 pub mod poles;
@@ -43,6 +44,7 @@ pub use closed_loop::{
 pub use ensemble::{
     run_ensemble, run_many, simulate_many, EnsembleMetrics, EnsembleStats, SdfStats,
 };
+pub use ensemble::{run_ensemble_until, simulate_many_until};
 pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;

@@ -142,8 +142,8 @@ pub fn render_sweep(
 fn ratio_figure(result: &SweepResult, subtitle: &str, unit: &str) -> Result<String> {
     let mags: Vec<f64> = result.rows.iter().map(|r| r.magnitude).collect();
     let ratios: Vec<f64> = result.rows.iter().map(|r| r.hip_ankle_ratio).collect();
-    let (x0, x1) = range_of([mags.as_slice()]);
-    let (y0, y1) = range_of([ratios.as_slice(), &[0.0][..]]);
+    let (x0, x1) = range_of("magnitude", [mags.as_slice()])?;
+    let (y0, y1) = range_of("hip_ankle_ratio", [ratios.as_slice(), &[0.0][..]])?;
     root(
         (1000, 560),
         "Strategy: peak |hip| / peak |ankle| against perturbation magnitude",
