@@ -59,7 +59,10 @@ pub const MAX_DRAWN_MAGNITUDE: f64 = 1e12;
 /// Axis range covering all finite values, padded by 5 % (1 unit either side if flat).
 /// Non-finite values are skipped; values beyond [`MAX_DRAWN_MAGNITUDE`] are an error naming
 /// `what`.
-pub(super) fn range_of<'a>(what: &str, series: impl IntoIterator<Item = &'a [f64]>) -> Result<(f64, f64)> {
+pub(super) fn range_of<'a>(
+    what: &str,
+    series: impl IntoIterator<Item = &'a [f64]>,
+) -> Result<(f64, f64)> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
         for &v in s.iter().filter(|v| v.is_finite()) {
