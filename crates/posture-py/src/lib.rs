@@ -19,6 +19,7 @@ mod errors;
 mod io;
 mod linear;
 mod metrics;
+mod perturb;
 mod scenario;
 mod simulate;
 
@@ -48,5 +49,6 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(io::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::plot, m)?)?;
+    m.add_function(wrap_pyfunction!(perturb::perturb_sweep, m)?)?;
     Ok(())
 }

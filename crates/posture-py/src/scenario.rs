@@ -20,6 +20,7 @@ pub fn overrides(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Overrides> {
     let mut fields = serde_json::Map::new();
     let mut body = None;
     let mut initial_state = None;
+    let mut perturbation = None;
     if let Some(k) = kwargs {
         for (key, value) in k.iter() {
             let key: String = key.extract()?;
@@ -34,6 +35,7 @@ pub fn overrides(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Overrides> {
                         .map_err(|_| invalid("initial_state", value.to_string(), "four numbers"))?;
                     initial_state = Some(state4("initial_state", &x)?);
                 }
+                "perturbations" => perturbation = Some(crate::perturb::perturbations(&value)?),
                 _ => {
                     let shown = value.repr().map_or_else(|_| "?".into(), |r| r.to_string());
                     if let Ok(x) = value.extract::<f64>() {
@@ -66,6 +68,7 @@ pub fn overrides(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Overrides> {
         serde_json::from_value(serde_json::Value::Object(fields)).map_err(internal)?;
     o.body = body;
     o.initial_state = initial_state;
+    o.perturbation = perturbation;
     Ok(o)
 }
 
@@ -124,6 +127,12 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 ///     seed: seed of the noise generator (integer >= 0, default 0).
 ///     initial_state: ``[theta1, theta2, theta1_dot, theta2_dot]``, rad and rad/s
 ///         (default upright at rest).
+///     perturbations: a list of deterministic perturbations, each a string
+///         ``"CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]"`` (e.g.
+///         ``"ankle:pulse:30:1.0:0.2"``) or a dict with the keys of a TOML
+///         ``[[perturbation]]`` table (``kind``, ``channel``, ``magnitude``, ``start_s``,
+///         ``duration_s``, ``frequency_hz``); replaces the scenario's. A run's summary then has
+///         ``response`` (see :meth:`RunSummary.to_dict`).
 ///
 /// Raises:
 ///     ValueError: any invalid value; the message names the parameter (by its library

@@ -95,6 +95,14 @@ impl PyRunSummary {
     fn truncated(&self) -> bool {
         self.inner.truncated
     }
+    /// Response metrics per perturbation (a list of dicts with the keys of ``posture-cli
+    /// simulate --json``'s ``response``: ``perturbation``, ``peak_ankle_deg``, ``peak_hip_deg``,
+    /// ``peak_cop_mm``, ``time_to_peak_*_s``, ``settling_time_s``, ``hip_ankle_ratio``, ...),
+    /// or None for a run without perturbations.
+    #[getter]
+    fn response<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.inner.response)
+    }
 
     /// The run as the object ``posture-cli simulate --json`` prints: ``fell``,
     /// ``fell_at_s``, ``fall_reason``, ``left_small_angle_range_at_s``, ``truncated``,

@@ -108,6 +108,7 @@ class _ScenarioKeywords(TypedDict, total=False):
     estimator: _Estimator | None
     seed: int | None
     initial_state: _ArrayLike | None
+    perturbations: Sequence[str | dict[str, Any]] | None
 
 @final
 class Scenario:
@@ -190,6 +191,11 @@ class RunSummary:
     def left_small_angle_range_at_s(self) -> float | None: ...
     @property
     def truncated(self) -> bool: ...
+    @property
+    def response(self) -> list[dict[str, Any]] | None:
+        """Per perturbation: ``perturbation`` (text form), ``peak_ankle_deg``,
+        ``peak_hip_deg``, ``peak_cop_mm`` (signed), ``time_to_peak_*_s``, ``settling_time_s``,
+        ``noise_band_deg``, ``hip_ankle_ratio``; None without perturbations."""
     @property
     def metrics(self) -> dict[str, Any]:
         """``ankle``/``hip`` (``mean_abs_deg``, ``l2_over_n_deg``, ``max_abs_deg``,
@@ -389,3 +395,24 @@ def plot(result_or_path: SimulationResult | str | os.PathLike[str], dir: str | o
     """Write ``cop.svg``, ``angles.svg``, ``torques.svg``, ``sdf.svg`` (the figures of
     ``posture-cli plot``) into ``dir``; returns their paths. ValueError for a bad file or
     directory, OSError when writing fails."""
+
+def perturb_sweep(
+    scenario: Scenario | None = None,
+    *,
+    channel: Literal["ankle", "hip", "platform"],
+    magnitudes: Sequence[float],
+    kind: Literal["pulse", "step", "ramp", "sine"] = "pulse",
+    duration: float = 0.2,
+    start: float = 1.0,
+    frequency: float | None = None,
+    controllers: Sequence[str] = ...,  # ("lqr", "nqr")
+    seeds: int = 1,
+    window: float = 4.0,
+    run_duration: float | None = None,
+    threads: int = 0,
+) -> dict[str, Any]:
+    """A perturbation-magnitude sweep (``posture-cli perturb``; ``controllers`` defaults to
+    ``("lqr", "nqr")``): numpy arrays ``magnitude``,
+    ``peak_ankle_deg``, ``peak_hip_deg``, ``peak_cop_mm``, ``hip_ankle_ratio``, ``fell``,
+    ``fell_at_s``, ``time_to_peak_ankle_s``, ``time_to_peak_hip_s``, ``settling_time_s``,
+    the list ``controller`` and ``rows`` (dicts), one entry per row."""
