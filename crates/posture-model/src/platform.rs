@@ -83,10 +83,7 @@ pub fn generalized_force(body: &Body, q: &Vector2<f64>, a: f64) -> Vector2<f64> 
     let c1 = q[0].cos();
     let c12 = (q[0] + q[1]).cos();
     let q2 = -a * t.mass * t.com * c12;
-    Vector2::new(
-        -a * (l.mass * l.com * c1 + t.mass * l.length * c1) + q2,
-        q2,
-    )
+    Vector2::new(-a * (l.mass * l.com * c1 + t.mass * l.length * c1) + q2, q2)
 }
 
 /// The linearized generalized forces `-a Pᵀ` (N m): the equivalent joint torques of a
@@ -140,7 +137,9 @@ pub fn cop_foot_balance(body: &Body, x: &State, u: &Input, a: f64) -> f64 {
     let (m1, m2) = (body.leg.mass, body.trunk.mass);
     let fax = m1 * (k.a1[0] + a) + m2 * (k.a2[0] + a);
     let fz = crate::cop::vertical_force(body, &k);
-    (f.mass * body.gravity * f.com_x - f.mass * a * foot_com_height(body) - f.ankle_height * fax
+    (f.mass * body.gravity * f.com_x
+        - f.mass * a * foot_com_height(body)
+        - f.ankle_height * fax
         - u[0])
         / fz
 }
@@ -234,8 +233,16 @@ mod tests {
         const TOL: f64 = 1e-12;
         for body in bodies() {
             for (x, u, a) in [
-                (State::new(0.05, -0.1, 0.3, -0.2), Input::new(20.0, -5.0), 1.5),
-                (State::new(-0.2, 0.4, -1.0, 2.0), Input::new(-40.0, 12.0), -3.0),
+                (
+                    State::new(0.05, -0.1, 0.3, -0.2),
+                    Input::new(20.0, -5.0),
+                    1.5,
+                ),
+                (
+                    State::new(-0.2, 0.4, -1.0, 2.0),
+                    Input::new(-40.0, 12.0),
+                    -3.0,
+                ),
                 (State::zeros(), Input::zeros(), 0.7),
             ] {
                 let qdd = accelerations(&body, &x, &u, a);
@@ -303,7 +310,11 @@ mod tests {
             let m0 = mass_matrix(&body, 0.0);
             let i_hip = m0.determinant() / m0[(0, 0)];
             let d_hip = 2.0 * (K_HIP * i_hip).sqrt();
-            assert!(h_step_ok(K_HIP, i_hip), "{}: hip mode too stiff for h", body.name);
+            assert!(
+                h_step_ok(K_HIP, i_hip),
+                "{}: hip mode too stiff for h",
+                body.name
+            );
             let a = 0.01;
             let h = 1e-4;
             let mut x = State::zeros();
