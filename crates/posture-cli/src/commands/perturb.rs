@@ -348,7 +348,7 @@ fn table(scenario: &Scenario, spec: &SweepSpec, r: &SweepResult) -> String {
     }
     let _ = writeln!(
         o,
-        "  {:>10} {:<10} {:>12} {:>12} {:>11} {:>10} {:>9} {:>9}  {}",
+        "  {:>10} {:<10} {:>12} {:>12} {:>11} {:>10} {:>9} {:>9}  fell",
         format!("mag {}", spec.channel.unit()),
         "controller",
         "ankle deg",
@@ -357,7 +357,6 @@ fn table(scenario: &Scenario, spec: &SweepSpec, r: &SweepResult) -> String {
         "hip/ankle",
         "t_pk a s",
         "settle s",
-        "fell"
     );
     for row in &r.rows {
         let fell = match (row.fell, row.fell_at_s) {
