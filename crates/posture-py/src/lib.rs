@@ -21,6 +21,7 @@ mod io;
 mod linear;
 mod lqg;
 mod metrics;
+mod perturb;
 mod scenario;
 mod simulate;
 
@@ -57,5 +58,6 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(io::plot, m)?)?;
     m.add_function(wrap_pyfunction!(lqg::lqg, m)?)?;
     m.add_function(wrap_pyfunction!(lqg::care, m)?)?;
+    m.add_function(wrap_pyfunction!(perturb::perturb_sweep, m)?)?;
     Ok(())
 }
