@@ -125,6 +125,42 @@ fn an_ankle_push_is_rejected() {
     assert!(late < RECOVERED_FRACTION * peak, "{late} vs peak {peak}");
 }
 
+/// A real ankle-torque pulse (issue 13's perturbations): 10 N m for 0.2 s at 1 s, not known
+/// to the controller, on the nonlinear plant without noise. The LQG stands and the body
+/// returns to upright; the run's `response` reports the peaks.
+#[test]
+fn an_ankle_torque_pulse_is_rejected() {
+    let pulse: posture_sim::Perturbation = "ankle:pulse:10:1.0:0.2".parse().unwrap();
+    let s = mihelj(Overrides {
+        noise: Some(0.0),
+        duration: Some(12.0),
+        perturbation: Some(vec![pulse]),
+        ..Default::default()
+    });
+    let (summary, traj) = simulate(&s).unwrap();
+    assert!(!summary.fell, "{:?}", summary.fall_reason);
+    let r = &summary
+        .response
+        .as_ref()
+        .expect("a run with a perturbation has a response")[0];
+    let peak = traj
+        .state
+        .iter()
+        .map(|x| x[0].abs().max(x[1].abs()))
+        .fold(0.0, f64::max);
+    assert!(peak > 0.0);
+    let k_rec = ((1.0 + RECOVERY_S) / s.timing.dt_s) as usize;
+    let late = traj.state[k_rec..]
+        .iter()
+        .map(|x| x[0].abs().max(x[1].abs()))
+        .fold(0.0, f64::max);
+    println!(
+        "LQG, ankle pulse 10 N m x 0.2 s: peak ankle {:.3} deg, hip {:.3} deg, COP {:.1} mm, ratio {:.2}, max |angle| {RECOVERY_S} s after {:.2e} deg",
+        r.peak_ankle_deg, r.peak_hip_deg, r.peak_cop_mm, r.hip_ankle_ratio, late.to_degrees()
+    );
+    assert!(late < RECOVERED_FRACTION * peak, "{late} vs peak {peak}");
+}
+
 /// The plant's torque path: true pure motor delay, then the activation integrated exactly.
 #[test]
 fn applied_torque_is_the_delayed_command_through_the_activation() {
