@@ -82,6 +82,8 @@ fn check_all(text: &str) {
 }
 
 proptest! {
+    #![proptest_config(support::config())]
+
     #[test]
     fn arbitrary_text_never_panics(text in any::<String>()) {
         check_all(&text);

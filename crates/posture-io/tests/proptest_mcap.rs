@@ -35,6 +35,8 @@ fn check(bytes: &[u8]) {
 }
 
 proptest! {
+    #![proptest_config(support::config())]
+
     #[test]
     fn edited_golden_files_never_panic(edits in support::edits(8)) {
         check(&support::apply(golden(), &edits));

@@ -41,6 +41,8 @@ fn field_line() -> impl Strategy<Value = String> {
 }
 
 proptest! {
+    #![proptest_config(support::config())]
+
     #[test]
     fn tomlish_text_never_panics(text in support::tomlish(10)) {
         check(&text);

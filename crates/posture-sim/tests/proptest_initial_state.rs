@@ -4,10 +4,14 @@
 //! `PROPTEST_CASES=100000 cargo test --release -p posture-sim --test proptest_initial_state`
 //! for a long run.
 
+mod support;
+
 use posture_sim::limits::parse_state;
 use proptest::prelude::*;
 
 proptest! {
+    #![proptest_config(support::config())]
+
     #[test]
     fn any_text_never_panics(text in any::<String>()) {
         if let Ok(x) = parse_state("--initial-state", &text) {

@@ -3,7 +3,7 @@
 //! refuses is bad input (exit code 2, Python `ValueError`) with a message.
 //!
 //! `PROPTEST_CASES=100000 cargo test --release -p posture-sim --test proptest_scenario` for a
-//! long run (the default is proptest's 256 cases per property).
+//! long run (the default is `support::CI_CASES` per property).
 
 mod support;
 
@@ -34,6 +34,8 @@ fn valid_texts() -> Vec<String> {
 }
 
 proptest! {
+    #![proptest_config(support::config())]
+
     #[test]
     fn tomlish_text_never_panics(text in support::tomlish(14)) {
         check(&text);

@@ -6,11 +6,26 @@
 //! values to [`KEYS`]/[`VALUES`] (or a generator of its own here) and a file
 //! `tests/proptest_NAME.rs` that includes this module with `mod support;`.
 //!
-//! Cases: proptest's default (256 per test), or `PROPTEST_CASES` from the environment.
+//! Cases: [`CI_CASES`] per property (a few seconds each in a release build), or
+//! `PROPTEST_CASES` from the environment for a long run.
 
 #![allow(dead_code)]
 
 use proptest::prelude::*;
+
+/// Cases per property when `PROPTEST_CASES` is not set: a few seconds per property in a
+/// release build (measured: 20000 cases took 2-66 s per test binary, the edited BDS files longer).
+pub const CI_CASES: u32 = 1024;
+
+/// The configuration of every property test of the parsers: [`CI_CASES`] cases unless
+/// `PROPTEST_CASES` says otherwise.
+pub fn config() -> ProptestConfig {
+    let mut c = ProptestConfig::default();
+    if std::env::var_os("PROPTEST_CASES").is_none() {
+        c.cases = CI_CASES;
+    }
+    c
+}
 
 /// Section headers a scenario or body file may have (and a few it may not).
 pub const SECTIONS: &[&str] = &[
