@@ -64,7 +64,8 @@ def test_errors():
 
 def test_solver_error():
     nqr = posture.Nqr(horizon=0.1)
-    # A start so far out that the quartic cost overflows: Newton cannot even start.
-    with pytest.raises(posture.SolverError):
+    # A start so far out that the quartic cost would overflow is refused before the solver
+    # (issue 17: states beyond 1 rad / 10 rad/s are not a standing body).
+    with pytest.raises(ValueError, match=r"x0\[0\]"):
         nqr.solve([1e200, 0.0, 0.0, 0.0], backend="newton")
     assert issubclass(posture.SolverError, RuntimeError)

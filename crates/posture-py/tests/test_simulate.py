@@ -181,7 +181,7 @@ def test_simulate_ensemble_and_stats():
     vals = [r.metrics["cop"]["rms_mm"] for r in runs]
     assert st["mean"]["cop"]["rms_mm"] == pytest.approx(np.mean(vals), rel=1e-12)
     assert st["std"]["cop"]["rms_mm"] == pytest.approx(np.std(vals, ddof=1), rel=1e-9)
-    with pytest.raises(ValueError, match="seeds"):
+    with pytest.raises(ValueError, match=r"invalid n = 0: an integer in \[1, 10000\]"):
         posture.simulate_ensemble(sc, 0)
     with pytest.raises(ValueError, match="invalid n"):
         posture.simulate_ensemble(sc, -1)
