@@ -214,9 +214,7 @@ fn read_messages(bytes: &[u8], bad: &dyn Fn(String) -> IoError) -> Result<Channe
                         match topic.as_str() {
                             TOPIC_STATE => parse(&mut ch.state, topic, t, &data, bad)?,
                             TOPIC_ESTIMATE => parse(&mut ch.estimate, topic, t, &data, bad)?,
-                            TOPIC_MEASUREMENT => {
-                                parse(&mut ch.measurement, topic, t, &data, bad)?
-                            }
+                            TOPIC_MEASUREMENT => parse(&mut ch.measurement, topic, t, &data, bad)?,
                             TOPIC_TORQUE => parse(&mut ch.torque, topic, t, &data, bad)?,
                             TOPIC_COP => parse(&mut ch.cop, topic, t, &data, bad)?,
                             TOPIC_NOISE => parse(&mut ch.noise, topic, t, &data, bad)?,
