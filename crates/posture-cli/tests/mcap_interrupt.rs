@@ -34,7 +34,7 @@ fn interrupt_with(signal: libc::c_int, name: &str) {
             "--controller",
             "lqr",
             "--duration",
-            "100000",
+            "80000",
             "--out",
         ])
         .arg(&path)
@@ -45,16 +45,25 @@ fn interrupt_with(signal: libc::c_int, name: &str) {
         .spawn()
         .unwrap();
     let pid = child.id();
-    let tmp = dir.join(format!(".long.mcap.tmp-{pid}"));
+    // The temporary name is `.long.mcap.<hash>.<pid>.tmp` (posture_io::atomic).
+    let find_tmp = || {
+        std::fs::read_dir(&dir).ok().and_then(|rd| {
+            rd.filter_map(|e| e.ok()).map(|e| e.path()).find(|p| {
+                let n = p.file_name().unwrap().to_string_lossy().into_owned();
+                n.starts_with(".long.mcap.") && n.ends_with(&format!(".{pid}.tmp"))
+            })
+        })
+    };
     let start = Instant::now();
-    while !tmp.exists() && start.elapsed() < Duration::from_secs(60) {
+    while find_tmp().is_none() && start.elapsed() < Duration::from_secs(60) {
         std::thread::sleep(Duration::from_millis(10));
     }
-    assert!(tmp.exists(), "the run never started writing");
+    let tmp = find_tmp().expect("the run never started writing");
     std::thread::sleep(Duration::from_millis(400));
     // SAFETY: sending a signal to the child we spawned (still running: not yet waited for).
     assert_eq!(unsafe { libc::kill(pid as libc::pid_t, signal) }, 0);
     let out = child.wait_with_output().unwrap();
+    assert!(!tmp.exists(), "the temporary file {} stayed", tmp.display());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(
         out.status.code(),
