@@ -237,8 +237,9 @@ fn whole_multiples_are_accepted_despite_floating_point() {
         DelaySteps::from_seconds(0.0, 0.0, 0.01).unwrap(),
         DelaySteps::default()
     );
-    // Every decimal delay k/100 s (as parsed from text) at dt = 0.01 s and at dt = 0.005 s.
-    for k in 0..=500u32 {
+    // Every decimal delay k/100 s (as parsed from text) at dt = 0.01 s and at dt = 0.005 s,
+    // up to MAX_DELAY_S = 2 s (longer delays are refused, issue 17).
+    for k in 0..=200u32 {
         let d: f64 = format!("{}.{:02}", k / 100, k % 100).parse().unwrap();
         assert_eq!(
             delay_steps("motor_delay", d, 0.01).unwrap(),
