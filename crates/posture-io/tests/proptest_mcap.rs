@@ -69,5 +69,5 @@ proptest! {
 #[test]
 fn the_golden_file_reads() {
     let run = read_run_bytes(golden(), Path::new("small.mcap")).unwrap();
-    assert!(run.len() > 0);
+    assert!(!run.is_empty());
 }

@@ -490,9 +490,9 @@ pub fn run(
                 l.step_linear(&x, &(u + units.input_to_nd(&u_eq)))
             }
             (Plant::Linear, Control::Lqg(l)) => l.step_linear(&x, &u),
-            (Plant::Nonlinear(p), Control::Lqg(l)) => units.state_to_nd(
-                &l.step_nonlinear(body, &units, &x_si, &u_si, platform_a, p.dt, p.substeps),
-            ),
+            (Plant::Nonlinear(p), Control::Lqg(l)) => {
+                units.state_to_nd(&l.step_nonlinear(p, &units, &x_si, &u_si, platform_a))
+            }
             (Plant::Linear, _) if platform_a != 0.0 => {
                 let u_eq = posture_model::platform::equivalent_torque(body, platform_a);
                 model.step(&x, &(u + units.input_to_nd(&u_eq)))

@@ -235,30 +235,28 @@ impl LqgLoop {
         xp
     }
 
-    /// Advance the nonlinear plant (SI) one step of `dt_s` with `substeps` RK4 substeps;
+    /// Advance the nonlinear plant (SI) one step of its `dt` with its RK4 substeps;
     /// `u_si` the torque at the start of the step (N m), `units` to convert the activation,
     /// `platform_a` the support-surface acceleration held over the step (m/s², 0 for none:
     /// [`posture_model::platform::derivative`] is then the plain rigid-body derivative).
     pub(crate) fn step_nonlinear(
         &mut self,
-        body: &posture_model::Body,
+        plant: &posture_model::NonlinearPlant,
         units: &Units,
         x_si: &Vector4<f64>,
         u_si: &Vector2<f64>,
         platform_a: f64,
-        dt_s: f64,
-        substeps: usize,
     ) -> Vector4<f64> {
         let derivative = |x: &Vector4<f64>, u: &Vector2<f64>| {
-            posture_model::platform::derivative(body, x, u, platform_a)
+            posture_model::platform::derivative(&plant.body, x, u, platform_a)
         };
         let a0 = units.input_from_nd(&self.act);
         let ud = units.input_from_nd(&self.u_delayed);
         let direct = u_si - a0;
         let tau = self.tau_s;
         let torque = |t: f64| ud + (a0 - ud) * (-t / tau).exp() + direct;
-        let n = substeps.max(1);
-        let h = dt_s / n as f64;
+        let n = plant.substeps.max(1);
+        let h = plant.dt / n as f64;
         let mut x = *x_si;
         for i in 0..n {
             let t = i as f64 * h;
