@@ -178,7 +178,10 @@ pub fn fit_sdf<'py>(
 ///     ValueError: mismatched or non-finite arrays, lags not increasing, a bad region (named),
 ///         fewer than 2 points in a region, or lines that do not meet within the lags.
 #[pyfunction]
-#[pyo3(signature = (lags_s, msd_mm2, *, short_min = 0.0, short_max = metrics::CDL_SHORT_MAX_S, long_min = metrics::CDL_LONG_MIN_S, long_max = metrics::CDL_LONG_MAX_S))]
+// Literal defaults (pyo3 shows a constant expression as `...` in the signature): they are
+// posture_metrics::CDL_SHORT_MAX_S, CDL_LONG_MIN_S and CDL_LONG_MAX_S; tests/test_metrics.py checks
+// that this fit with its defaults is the `sdf` that `simulate` reports.
+#[pyo3(signature = (lags_s, msd_mm2, *, short_min = 0.0, short_max = 1.0, long_min = 2.5, long_max = 10.0))]
 pub fn fit_sdf_regions<'py>(
     py: Python<'py>,
     lags_s: PyArrayLike1<'py, f64, AllowTypeChange>,
