@@ -187,18 +187,21 @@ def simulate(binary: str, workdir: Path) -> list[tuple[Path, bool]]:
         out.append((path, False))
     # Interrupted: a long run, SIGINT once it is writing.
     path = workdir / "interrupted.mcap"
-    proc = subprocess.Popen([binary, "simulate", "--controller", "lqr", "--duration", "100000", "--out", str(path)],
+    proc = subprocess.Popen([binary, "simulate", "--controller", "lqr", "--duration", "86400", "--out", str(path)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    tmp = workdir / f".interrupted.mcap.tmp-{proc.pid}"
+    # The temporary name is `.interrupted.mcap.<hash>.<pid>.tmp` (posture_io::atomic).
+    def writing() -> bool:
+        return any(p.name.startswith(".interrupted.mcap.") and p.name.endswith(f".{proc.pid}.tmp")
+                   for p in workdir.iterdir())
     deadline = time.monotonic() + 60
-    while not tmp.exists() and proc.poll() is None and time.monotonic() < deadline:
+    while not writing() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     time.sleep(0.05)  # a few thousand steps: enough to check, quick to validate
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     if proc.returncode != 130:
         raise CheckError(f"interrupted run exited {proc.returncode}, want 130: {err.decode(errors='replace')}")
-    left = [p.name for p in workdir.iterdir() if ".tmp-" in p.name]
+    left = [p.name for p in workdir.iterdir() if p.name.startswith(".") and p.name.endswith(".tmp")]
     if left:
         raise CheckError(f"temporary files left behind: {left}")
     out.append((path, True))
