@@ -78,3 +78,18 @@ macro_rules! out {
         $crate::output::print(&format!($($t)*))?
     };
 }
+
+/// A progress bar of `total` runs with the indicatif `template`, on stderr when it is a
+/// terminal (`None` otherwise, so piped output stays clean).
+pub fn progress_bar(total: usize, template: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = indicatif::ProgressBar::new(total as u64);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    Some(pb)
+}

@@ -2,7 +2,6 @@
 //! `posture_sim::sweep`), its strategy table, JSON and figures.
 
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 
 use clap::{ArgMatches, Args, FromArgMatches, ValueEnum};
 use posture_io::figures::sweep::render_sweep;
@@ -238,18 +237,10 @@ pub fn run(a: &PerturbArgs) -> anyhow::Result<()> {
         posture_io::check_output_dir("--plot", d)?;
     }
     let total = spec.controllers.len() * spec.magnitudes.len() * spec.seeds;
-    let bar = if std::io::stderr().is_terminal() {
-        let pb = indicatif::ProgressBar::new(total as u64);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} runs (at most; a fall ends a controller's sweep)  {elapsed_precise}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(pb)
-    } else {
-        None
-    };
+    let bar = crate::output::progress_bar(
+        total,
+        "{bar:40} {pos}/{len} runs (at most; a fall ends a controller's sweep)  {elapsed_precise}",
+    );
     let tick = || {
         if let Some(b) = &bar {
             b.inc(1);

@@ -1,7 +1,6 @@
 //! `posture-cli simulate`.
 
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
@@ -213,18 +212,10 @@ pub fn run_json(s: &RunSummary, scenario: Option<&Scenario>) -> serde_json::Valu
 }
 
 fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Result<()> {
-    let bar = if std::io::stderr().is_terminal() {
-        let pb = indicatif::ProgressBar::new(n as u64);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(pb)
-    } else {
-        None
-    };
+    let bar = crate::output::progress_bar(
+        n,
+        "{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})",
+    );
     let tick = || {
         if let Some(b) = &bar {
             b.inc(1);

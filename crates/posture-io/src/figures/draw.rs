@@ -8,11 +8,11 @@ use crate::error::{IoError, Result};
 
 const SIZE_ONE: (u32, u32) = (1000, 560);
 const SIZE_TWO: (u32, u32) = (1000, 800);
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 const BLUE_: RGBColor = RGBColor(31, 90, 190);
 const GREEN_: RGBColor = RGBColor(20, 140, 70);
 const RED_: RGBColor = RGBColor(205, 30, 30);
-const GREY_: RGBColor = RGBColor(120, 120, 120);
+pub(super) const GREY_: RGBColor = RGBColor(120, 120, 120);
 /// Fill of the intervals in which a perturbation acts.
 const SHADE_: RGBColor = RGBColor(255, 200, 120);
 
@@ -178,19 +178,33 @@ fn with_root<F>(size: (u32, u32), d: &PlotData, what: &str, draw: F) -> Result<S
 where
     F: FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<()>,
 {
+    titled_svg(size, &title(d, what), &d.scenario_line, draw)
+}
+
+/// An SVG of `size` pixels with a bold `title` and a grey `subtitle` above the area that
+/// `draw` fills: the frame every figure of this crate shares.
+pub(super) fn titled_svg<F>(
+    size: (u32, u32),
+    title: &str,
+    subtitle: &str,
+    draw: F,
+) -> Result<String>
+where
+    F: FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<()>,
+{
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(pe)?;
         let (top, body) = root.split_vertically(62);
         top.draw(&Text::new(
-            title(d, what),
+            title.to_string(),
             (12, 8),
             (FONT, 24).into_font().style(FontStyle::Bold),
         ))
         .map_err(pe)?;
         top.draw(&Text::new(
-            d.scenario_line.clone(),
+            subtitle.to_string(),
             (12, 38),
             (FONT, 15).into_font().color(&GREY_),
         ))

@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use posture_sim::poles::{Pole, PoleReport};
 
-use crate::error::{IoError, Result};
+use super::draw::{pe, titled_svg, FONT};
+use crate::error::Result;
 
 /// Names of the files written by [`write_pole_figures`], in order.
 pub const POLE_FIGURES: [&str; 3] = [
@@ -25,7 +26,7 @@ pub const POLE_FIGURES: [&str; 3] = [
 ];
 
 const SIZE: (u32, u32) = (900, 700);
-const FONT: &str = "sans-serif";
+/// The open-loop reference poles (lighter than the frame's grey text).
 const GREY_: RGBColor = RGBColor(170, 170, 170);
 const BLOCKS: [(&str, RGBColor); 3] = [
     ("pendulum", RGBColor(31, 90, 190)),
@@ -50,10 +51,6 @@ macro_rules! asterisk {
     };
 }
 
-fn pe<E: std::fmt::Display>(e: E) -> IoError {
-    IoError::Figure(e.to_string())
-}
-
 /// One pole map: `poles` by block, `reference` (open loop) in grey when given.
 fn pole_map(
     title: &str,
@@ -75,24 +72,8 @@ fn pole_map(
     let pad = 0.08 * (x1 - x0).max(1.0);
     let (x0, x1) = (x0 - pad, x1 + pad);
     let ymax = (ymax * 1.15).max(0.1 * (x1 - x0));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(pe)?;
-        let (top, body) = root.split_vertically(62);
-        top.draw(&Text::new(
-            title.to_string(),
-            (12, 8),
-            (FONT, 24).into_font().style(FontStyle::Bold),
-        ))
-        .map_err(pe)?;
-        top.draw(&Text::new(
-            subtitle.to_string(),
-            (12, 38),
-            (FONT, 15).into_font().color(&RGBColor(120, 120, 120)),
-        ))
-        .map_err(pe)?;
-        let mut chart = ChartBuilder::on(&body)
+    titled_svg(SIZE, title, subtitle, |body| {
+        let mut chart = ChartBuilder::on(body)
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
@@ -166,16 +147,15 @@ fn pole_map(
             .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(pe)?;
-        root.present().map_err(pe)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
 /// The three pole maps of `report`: `(file name, SVG text)` in the order of
 /// [`POLE_FIGURES`]. `subtitle` describes the scenario.
 ///
 /// # Errors
-/// [`IoError::Figure`] when drawing fails.
+/// [`crate::IoError::Figure`] when drawing fails.
 pub fn render_poles(report: &PoleReport, subtitle: &str) -> Result<Vec<(&'static str, String)>> {
     let ctl = report.controller.to_uppercase();
     Ok(vec![

@@ -11,14 +11,12 @@
 use plotters::prelude::*;
 use posture_sim::sweep::SweepResult;
 
-use super::draw::{pe, range_of, time_panel, Line};
+use super::draw::{pe, range_of, time_panel, titled_svg, Line, FONT, GREY_};
 use crate::error::Result;
 
 /// Name of the ratio figure.
 pub const RATIO_FIGURE: &str = "ratio.svg";
 
-const FONT: &str = "sans-serif";
-const GREY_: RGBColor = RGBColor(120, 120, 120);
 /// Line colours, cycled.
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 90, 190),
@@ -30,33 +28,6 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(120, 80, 40),
     RGBColor(90, 90, 90),
 ];
-
-fn root<F>(size: (u32, u32), title: &str, subtitle: &str, draw: F) -> Result<String>
-where
-    F: FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<()>,
-{
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(pe)?;
-        let (top, body) = root.split_vertically(62);
-        top.draw(&Text::new(
-            title.to_string(),
-            (12, 8),
-            (FONT, 24).into_font().style(FontStyle::Bold),
-        ))
-        .map_err(pe)?;
-        top.draw(&Text::new(
-            subtitle.to_string(),
-            (12, 38),
-            (FONT, 15).into_font().color(&GREY_),
-        ))
-        .map_err(pe)?;
-        draw(&body)?;
-        root.present().map_err(pe)?;
-    }
-    Ok(svg)
-}
 
 /// The controllers of `result`, in order of first appearance.
 fn controllers(result: &SweepResult) -> Vec<String> {
@@ -91,7 +62,7 @@ pub fn render_sweep(
             .iter()
             .filter_map(|t| t.t_s.last().copied())
             .fold(0.0, f64::max);
-        let svg = root(
+        let svg = titled_svg(
             (1000, 800),
             &format!("Responses to the perturbation, {ctrl} (cf. the second paper's Fig. 8)"),
             subtitle,
@@ -144,7 +115,7 @@ fn ratio_figure(result: &SweepResult, subtitle: &str, unit: &str) -> Result<Stri
     let ratios: Vec<f64> = result.rows.iter().map(|r| r.hip_ankle_ratio).collect();
     let (x0, x1) = range_of("magnitude", [mags.as_slice()])?;
     let (y0, y1) = range_of("hip_ankle_ratio", [ratios.as_slice(), &[0.0][..]])?;
-    root(
+    titled_svg(
         (1000, 560),
         "Strategy: peak |hip| / peak |ankle| against perturbation magnitude",
         subtitle,
