@@ -115,6 +115,10 @@ pub const GRAVITY: f64 = 9.81;
 /// the tallest person recorded (2.72 m). Outside it the model is not a standing human.
 pub const HEIGHT_RANGE_M: (f64, f64) = (0.3, 3.0);
 
+/// Range of a subject's total mass accepted by [`Body::from_height_mass`], kg: from a small
+/// child to above the heaviest person recorded (about 635 kg), as [`SEGMENT_MASS_RANGE_KG`].
+pub const SUBJECT_MASS_RANGE_KG: (f64, f64) = (1.0, 700.0);
+
 /// Range of the gravitational acceleration accepted by [`Body::validate`], m/s²: from below the
 /// Moon's (1.62) to about four times Jupiter's surface gravity.
 pub const GRAVITY_RANGE_M_S2: (f64, f64) = (0.1, 100.0);
@@ -262,10 +266,44 @@ impl Body {
     /// length above the hip, radius of gyration 0.496 of its length. The leg's centre of mass
     /// and inertia combine shank and thigh by the parallel-axis theorem.
     pub fn winter() -> Self {
-        let m = 76.0;
-        let h = 1.76;
+        Self::winter_scaled(1.76, 76.0, "winter")
+    }
+
+    /// A subject of height `height_m` (m) and mass `mass_kg` (kg) with Winter's (2009)
+    /// anthropometric fractions, as [`Body::winter`] is for 1.76 m and 76 kg: every length is
+    /// the same fraction of the height and every mass the same fraction of the total mass (so
+    /// the inertias scale as `m H²`). Force-plate data sets record both numbers per subject
+    /// (the Balance Data Set's `Height` in cm and `Weight` in kg).
+    ///
+    /// The height must lie in [`HEIGHT_RANGE_M`] and the mass in [`SUBJECT_MASS_RANGE_KG`];
+    /// otherwise the error names the parameter, its value and the valid range.
+    pub fn from_height_mass(height_m: f64, mass_kg: f64) -> Result<Self> {
+        let in_range = |name: &str, v: f64, (lo, hi): (f64, f64), unit: &str| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(ModelError::invalid(
+                    name,
+                    Num(v),
+                    format!("a number in [{}, {}] {unit}", Num(lo), Num(hi)),
+                ))
+            }
+        };
+        in_range("height", height_m, HEIGHT_RANGE_M, "m")?;
+        in_range("mass", mass_kg, SUBJECT_MASS_RANGE_KG, "kg")?;
+        let name = format!(
+            "winter-scaled ({} m, {} kg)",
+            Num(height_m),
+            Num(mass_kg)
+        );
+        let body = Self::winter_scaled(height_m, mass_kg, &name);
+        body.validate()?;
+        Ok(body)
+    }
+
+    fn winter_scaled(h: f64, m: f64, name: &str) -> Self {
         Body {
-            name: "winter".into(),
+            name: name.into(),
             height: h,
             gravity: GRAVITY,
             leg: winter_leg(m, (W_HIP_H - W_ANKLE_H) * h),

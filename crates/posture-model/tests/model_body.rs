@@ -326,3 +326,43 @@ fn toml_errors() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Relative tolerance of the scaling checks: the scaled body is built by the same arithmetic
+/// as `winter()`, so only rounding separates `m H²` scaled inertias (a few ulps).
+const SCALING_REL_TOL: f64 = 1e-12;
+
+#[test]
+fn a_scaled_winter_body_at_winter_size_is_the_winter_body() {
+    let mut b = Body::from_height_mass(1.76, 76.0).unwrap();
+    assert_ne!(b.name, "winter");
+    b.name = "winter".into();
+    assert_eq!(b, Body::winter());
+}
+
+#[test]
+fn a_scaled_body_scales_lengths_with_height_masses_with_mass_and_inertias_with_m_h2() {
+    let w = Body::winter();
+    let (h, m) = (1.575, 54.2);
+    let b = Body::from_height_mass(h, m).unwrap();
+    let (sh, sm) = (h / w.height, m / w.total_mass());
+    let close = |a: f64, e: f64| (a - e).abs() <= SCALING_REL_TOL * e.abs();
+    assert!(close(b.height, h));
+    assert!(close(b.total_mass(), m));
+    for (bs, ws) in [(&b.leg, &w.leg), (&b.trunk, &w.trunk)] {
+        assert!(close(bs.length, ws.length * sh));
+        assert!(close(bs.com, ws.com * sh));
+        assert!(close(bs.mass, ws.mass * sm));
+        assert!(close(bs.inertia, ws.inertia * sm * sh * sh));
+    }
+    assert!(close(b.foot.toe_x, w.foot.toe_x * sh));
+    assert!(close(b.foot.heel_x, w.foot.heel_x * sh));
+}
+
+#[test]
+fn a_scaled_body_out_of_range_names_the_parameter_and_range() {
+    let e = Body::from_height_mass(5.0, 70.0).unwrap_err().to_string();
+    assert!(e.contains("height") && e.contains('5') && e.contains("[0.3, 3]"), "{e}");
+    let e = Body::from_height_mass(1.7, -3.0).unwrap_err().to_string();
+    assert!(e.contains("mass") && e.contains("-3") && e.contains("700"), "{e}");
+    assert!(Body::from_height_mass(f64::NAN, 70.0).is_err());
+}
