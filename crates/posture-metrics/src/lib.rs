@@ -36,6 +36,7 @@
 //! - [`sway`]: per-joint norms and energy (Tables III-IV).
 //! - [`cop`]: COP statistics of one axis (RMS, range, mean speed, mean frequency).
 //! - [`planar`]: planar COP measures (95% prediction ellipse, resultant speed and frequency).
+//! - [`filter`]: the zero-phase Butterworth low-pass that data sets apply before publishing a COP.
 //! - [`psd`]: Welch's PSD as `scipy.signal.welch` computes it, and the mean frequency.
 //! - [`sdf`]: the stabilogram diffusion function.
 //! - [`fit`]: its two-region fit and the project's one SDF lag policy.
@@ -43,6 +44,7 @@
 
 pub mod cop;
 pub mod error;
+pub mod filter;
 pub mod fit;
 pub mod planar;
 pub mod psd;
@@ -54,6 +56,7 @@ pub use cop::{
     cop_axis_metrics, cop_metrics, mean_frequency_hz, mean_speed_mm_s, CopAxisMetrics, CopMetrics,
 };
 pub use error::{MetricsError, Result, MAX_SAMPLE_MAGNITUDE};
+pub use filter::{lowpass_zero_phase, BDS_LOWPASS_HZ, FILTFILT_PAD, MIN_NORMALIZED_CUTOFF};
 pub use fit::{
     fit_sdf, fit_sdf_default, fit_sdf_regions, FittedLine, SdfFit, SdfFitOptions, SdfRegions,
     CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,
