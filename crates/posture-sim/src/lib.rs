@@ -17,6 +17,8 @@
 //! - [`response`]: response metrics of a run with perturbations (peaks, settling, strategy).
 //! - [`sweep`]: perturbation-magnitude sweeps over controllers (the strategy curve).
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
+//! - [`fit`]: fitting a scenario's q, delay and noise to force-plate recordings (the AP SDF,
+//!   RMS and mean speed of the low-pass filtered COP; Nelder-Mead with common random numbers).
 //!
 //! It depends on `posture-model` (physics), `posture-mpc` (controllers and estimators, which
 //! take matrices and covariances, never a scenario) and `posture-metrics` (posturography).
@@ -25,6 +27,7 @@ pub mod closed_loop;
 pub mod controllers;
 pub mod ensemble;
 pub mod error;
+pub mod fit;
 pub mod floor;
 pub mod limits;
 pub mod lqg;
@@ -46,11 +49,13 @@ pub use ensemble::{
 };
 pub use ensemble::{run_ensemble_until, simulate_many_until};
 pub use error::{Result, SimError};
+pub use fit::{fit, FitParam, FitReport, FitSettings, RecordedTrial};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
-    PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE, NAMED_SCENARIOS,
+    PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE, DEFAULT_NOISE_TAU_S, DEFAULT_Q,
+    NAMED_SCENARIOS, SMALL_STATE_NOISE,
 };
 pub use summary::FallKind;
