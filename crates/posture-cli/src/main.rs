@@ -21,7 +21,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use crate::args::{Cli, Command};
-use crate::commands::{analyze, linearize, perturb, plot, poles, simulate};
+use crate::commands::{analyze, fit, linearize, perturb, plot, poles, simulate};
 
 /// An error caused by the user's input (exit code 2), as opposed to a runtime failure.
 #[derive(Debug, thiserror::Error)]
@@ -108,6 +108,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Analyze(a) => analyze::run(&a),
         Command::Poles(a) => poles::run(&a),
         Command::Perturb(a) => perturb::run(&a),
+        Command::Fit(a) => fit::run(&a),
     }
 }
 

@@ -16,6 +16,7 @@ mod body;
 mod control;
 mod convert;
 mod errors;
+mod fit;
 mod interrupt;
 mod io;
 mod linear;
@@ -53,6 +54,7 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metrics::fit_sdf, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::fit_sdf_regions, m)?)?;
     m.add_function(wrap_pyfunction!(analyze::analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(io::write_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(io::plot, m)?)?;

@@ -97,7 +97,7 @@ pub struct AnalyzeArgs {
     pub csv: Option<PathBuf>,
 }
 
-fn detect(path: &std::path::Path) -> Format {
+pub(crate) fn detect(path: &std::path::Path) -> Format {
     let first = std::fs::read_to_string(path)
         .ok()
         .and_then(|t| t.lines().next().map(str::to_string))

@@ -195,7 +195,7 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
 /// current step and the outputs are completed with the steps simulated.
 static STOP: AtomicBool = AtomicBool::new(false);
 
-fn install_stop_handler() -> anyhow::Result<&'static AtomicBool> {
+pub(crate) fn install_stop_handler() -> anyhow::Result<&'static AtomicBool> {
     ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst))
         .context("cannot install the Ctrl-C handler")?;
     Ok(&STOP)
@@ -307,7 +307,7 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
             );
         }
         None => {
-            let _ = writeln!(o, "  SDF    (run too short for the two-region fit)");
+            let _ = writeln!(o, "  SDF    no critical point: the run is too short, or its short- and long-term lines (0-1 s, 2.5-10 s) do not meet within the lags");
         }
     }
     let _ = writeln!(o);

@@ -17,6 +17,7 @@
 //! `ramp`, which stay on). [`sweep`] draws perturbation sweeps.
 
 mod draw;
+pub mod fit;
 pub mod poles;
 pub mod sweep;
 

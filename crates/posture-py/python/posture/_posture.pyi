@@ -6,7 +6,7 @@ mm, mm^2, s); controller weights, noise levels and ``*_nd`` quantities dimension
 """
 
 import os
-from typing import Any, Literal, Sequence, TypedDict, final
+from typing import Any, Literal, Mapping, Sequence, TypedDict, final
 
 from typing_extensions import Unpack
 
@@ -384,6 +384,25 @@ def analyze(
     """Posturography of a force-plate file or of AP/ML COP arrays (m): ``file``, ``n``,
     ``rate_hz``, ``cop`` (``area_cm2``, ``mean_speed_cm_s``, ``mean_freq_hz``), ``ap``
     (``rms_mm``, ``range_mm``, ``mean_speed_mm_s``, ``mean_freq_hz``), ``sdf_ap``."""
+
+def fit(
+    recordings: Sequence[str | os.PathLike[str] | tuple[_ArrayLike, float]],
+    scenario: Scenario | None = None,
+    *,
+    params: Sequence[str] | None = None,
+    seeds: int = 10,
+    budget: int = 60,
+    threads: int = 0,
+    lowpass_hz: float | None = 10.0,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    rms_weight: float = 1.0,
+    speed_weight: float = 1.0,
+    height: float | None = None,
+    mass: float | None = None,
+) -> dict[str, Any]:
+    """Fit ``params`` of ``scenario`` to BDS files or ``(ap_m, rate_hz)`` recordings: the keys
+    of ``posture-cli fit --json`` (``params``, ``objective``, ``recorded``, ``fitted``, ...),
+    with ``scenario`` the fitted :class:`Scenario`."""
 
 def sdf(cop_m: _ArrayLike, dt: float, max_lag: float = 10.0) -> tuple[_F64, _F64]:
     """Stabilogram diffusion function: ``(lags_s, msd_mm2)``."""

@@ -1,0 +1,123 @@
+//! The figure of a fit ([`posture_sim::fit`]): recorded against fitted stabilogram diffusion
+//! function on log-log axes, each with its band (cf. the first paper's Fig. 9), as SVG.
+//!
+//! | file          | content |
+//! | ------------- | ------- |
+//! | `fit_sdf.svg` | the recorded trials' mean SDF (black) with the trials' range (grey band), and the fitted scenario's mean over its seeds (blue) with the seeds' range (blue band), on the fit's comparison lags |
+//!
+//! No numerics here: the curves are those of the [`FitReport`].
+
+use plotters::prelude::*;
+use posture_sim::FitReport;
+
+use super::draw::{pe, titled_svg, FONT, GREY_};
+use crate::error::{IoError, Result};
+
+/// Name of the figure.
+pub const FIT_SDF_FIGURE: &str = "fit_sdf.svg";
+
+const BLUE_: RGBColor = RGBColor(31, 90, 190);
+
+/// The fit's figure: `(file name, SVG)`. `subtitle` describes the fit (trials, parameters).
+pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static str, String)>> {
+    let lags = &report.sdf_grid_s;
+    let (rec, fit) = (&report.recorded, &report.fitted);
+    let all = [
+        &rec.sdf_min_mm2,
+        &rec.sdf_max_mm2,
+        &fit.sdf_min_mm2,
+        &fit.sdf_max_mm2,
+    ];
+    let positive = all
+        .iter()
+        .flat_map(|v| v.iter())
+        .copied()
+        .filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = positive.fold((f64::INFINITY, 0.0_f64), |(a, b), v| (a.min(v), b.max(v)));
+    if !(lo.is_finite() && hi > lo) || lags.len() < 2 {
+        return Err(IoError::Figure(
+            "the fit's SDF curves have no positive range to draw on log axes".into(),
+        ));
+    }
+    let (x0, x1) = (lags[0], lags[lags.len() - 1]);
+    let fmt_ms = |m: &posture_sim::fit::MeanSd| format!("{:.2} ± {:.2}", m.mean, m.sd);
+    let caption = format!(
+        "recorded (n = {}): RMS {} mm, speed {} mm/s;  fitted ({} seeds): RMS {} mm, speed {} mm/s",
+        rec.rms_mm.n,
+        fmt_ms(&rec.rms_mm),
+        fmt_ms(&rec.mean_speed_mm_s),
+        fit.rms_mm.n,
+        fmt_ms(&fit.rms_mm),
+        fmt_ms(&fit.mean_speed_mm_s),
+    );
+    let svg = titled_svg(
+        (1000, 620),
+        "Stabilogram diffusion function: recorded against fitted (cf. Fig. 9)",
+        subtitle,
+        |area| {
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, (FONT, 17))
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(88)
+                .build_cartesian_2d((x0..x1).log_scale(), (lo / 1.3..hi * 1.3).log_scale())
+                .map_err(pe)?;
+            chart
+                .configure_mesh()
+                .x_desc("time interval Δt (s)")
+                .y_desc("mean squared AP COP displacement (mm²)")
+                .label_style((FONT, 15))
+                .axis_desc_style((FONT, 16))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(pe)?;
+            let band = |min: &[f64], max: &[f64]| -> Vec<(f64, f64)> {
+                let mut p: Vec<(f64, f64)> = lags.iter().copied().zip(min.iter().copied()).collect();
+                p.extend(lags.iter().copied().zip(max.iter().copied()).rev());
+                p
+            };
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    band(&rec.sdf_min_mm2, &rec.sdf_max_mm2),
+                    GREY_.mix(0.25).filled(),
+                )))
+                .map_err(pe)?
+                .label("recorded trials (range)")
+                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREY_.mix(0.25).filled()));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    band(&fit.sdf_min_mm2, &fit.sdf_max_mm2),
+                    BLUE_.mix(0.2).filled(),
+                )))
+                .map_err(pe)?
+                .label("fitted seeds (range)")
+                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLUE_.mix(0.2).filled()));
+            chart
+                .draw_series(LineSeries::new(
+                    lags.iter().copied().zip(rec.sdf_mean_mm2.iter().copied()),
+                    BLACK.stroke_width(2),
+                ))
+                .map_err(pe)?
+                .label("recorded mean")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+            chart
+                .draw_series(LineSeries::new(
+                    lags.iter().copied().zip(fit.sdf_mean_mm2.iter().copied()),
+                    BLUE_.stroke_width(2),
+                ))
+                .map_err(pe)?
+                .label("fitted mean")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE_.stroke_width(2)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(GREY_)
+                .label_font((FONT, 15))
+                .draw()
+                .map_err(pe)?;
+            Ok(())
+        },
+    )?;
+    Ok(vec![(FIT_SDF_FIGURE, svg)])
+}

@@ -1,0 +1,140 @@
+//! Fitting a scenario to force-plate recordings: a thin wrapper of `posture_sim::fit`, with
+//! the keys of `posture-cli fit --json`.
+
+use std::path::PathBuf;
+
+use numpy::{AllowTypeChange, PyArrayLike1};
+use posture_sim::fit::{fit as sim_fit, FitParam, FitSettings, ObjectiveWeights, RecordedTrial};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{series, to_py};
+use crate::errors::{invalid, sim_err};
+use crate::interrupt::run_interruptible;
+use crate::scenario::PyScenario;
+
+/// One recording: a BDS file path, or ``(ap, rate)`` with the AP COP in m.
+fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
+    if let Ok(path) = item.extract::<PathBuf>() {
+        let rec = posture_io::forceplate::read_bds(&path)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+        return Ok(RecordedTrial {
+            name: path.display().to_string(),
+            ap_m: rec.ap_m,
+            rate_hz: rec.rate_hz,
+        });
+    }
+    let Ok((ap, rate)) = item.extract::<(PyArrayLike1<'_, f64, AllowTypeChange>, f64)>() else {
+        return Err(invalid(
+            &format!("recordings[{index}]"),
+            item.get_type().name()?,
+            "a BDS file path, or a tuple (ap, rate) of the AP COP in m and its rate in Hz",
+        ));
+    };
+    Ok(RecordedTrial {
+        name: format!("recordings[{index}]"),
+        ap_m: series(&ap),
+        rate_hz: rate,
+    })
+}
+
+/// Fit a scenario's parameters to force-plate recordings (``posture-cli fit``).
+///
+/// The distance is the AP stabilogram diffusion function on 31 log-spaced lags from 0.01 to
+/// 10 s on log-log axes plus the AP RMS and mean speed, as squared log ratios of simulated
+/// (mean over ``seeds``, the same seeds at every evaluation) to recorded (mean over the
+/// trials), with both COPs low-pass filtered at ``lowpass_hz`` first. Nelder-Mead within the
+/// bounds; deterministic for a given scenario seed.
+///
+/// Args:
+///     recordings: BDS file paths, or ``(ap, rate)`` tuples (AP COP in m, rate in Hz).
+///     scenario: the base scenario (default the built-in default); its ``dt`` is set to one
+///         recorded sample.
+///     params: parameter names (default ``["q", "delay", "noise"]``): ``q``, ``delay`` (each
+///         way, s), ``noise``, ``noise_tau`` (torque noise only), ``sensor_noise``.
+///     seeds: seeds per evaluation.
+///     budget: largest number of evaluations.
+///     threads: worker threads (0: one per core).
+///     lowpass_hz: cutoff of the low-pass applied to both sides, Hz (None: no filter).
+///     bounds: ``{name: (lo, hi)}`` overriding the default bounds.
+///     rms_weight, speed_weight: weights of the RMS and speed terms.
+///     height, mass: a body of Winter's anthropometry scaled to this height (m) and mass (kg).
+///
+/// Returns:
+///     dict with the keys of ``posture-cli fit --json``: ``params`` (``name``, ``value``,
+///     ``start``, ``lo``, ``hi``, ``unit``, ``at_bound``), ``objective``,
+///     ``objective_terms``, ``start_objective``, ``evaluations``, ``termination``,
+///     ``seeds``, ``lowpass_hz``, ``trials``, ``recorded`` and ``fitted`` (per metric
+///     ``mean``, ``sd``, ``n``; SDF curves on ``sdf_grid_s``), ``fitted_joints``,
+///     ``fitted_falls``, ``sdf_grid_s``; and ``scenario``, the fitted :class:`Scenario`.
+///
+/// Raises:
+///     ValueError: bad recordings or settings (the message names them).
+///     SolverError: a simulation that fails.
+///     KeyboardInterrupt: Ctrl-C (the fit stops after the evaluation in progress).
+#[pyfunction]
+#[pyo3(signature = (recordings, scenario=None, *, params=None,
+                    seeds=10, budget=60, threads=0, lowpass_hz=Some(10.0), bounds=None,
+                    rms_weight=1.0, speed_weight=1.0, height=None, mass=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn fit<'py>(
+    py: Python<'py>,
+    recordings: Vec<Bound<'py, PyAny>>,
+    scenario: Option<PyRef<'py, PyScenario>>,
+    params: Option<Vec<String>>,
+    seeds: usize,
+    budget: usize,
+    threads: usize,
+    lowpass_hz: Option<f64>,
+    bounds: Option<std::collections::HashMap<String, (f64, f64)>>,
+    rms_weight: f64,
+    speed_weight: f64,
+    height: Option<f64>,
+    mass: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let trials = recordings
+        .iter()
+        .enumerate()
+        .map(|(i, r)| trial(r, i))
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut base = scenario.map(|s| s.inner.clone()).unwrap_or_default();
+    match (height, mass) {
+        (Some(h), Some(m)) => {
+            base.body = posture_model::Body::from_height_mass(h, m).map_err(crate::errors::model_err)?
+        }
+        (None, None) => {}
+        _ => return Err(invalid("height", "one of height and mass", "both height and mass, or neither")),
+    }
+    if let Some(t) = trials.first() {
+        base.timing.dt_s = 1.0 / t.rate_hz;
+    }
+    let params = params
+        .unwrap_or_else(|| vec!["q".into(), "delay".into(), "noise".into()])
+        .iter()
+        .map(|p| FitParam::parse(p).map_err(sim_err))
+        .collect::<PyResult<Vec<_>>>()?;
+    let bounds = bounds
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(k, (lo, hi))| Ok((FitParam::parse(&k).map_err(sim_err)?, lo, hi)))
+        .collect::<PyResult<Vec<_>>>()?;
+    let settings = FitSettings {
+        params,
+        bounds,
+        seeds,
+        budget,
+        threads,
+        lowpass_hz,
+        weights: ObjectiveWeights {
+            rms: rms_weight,
+            speed: speed_weight,
+        },
+    };
+    let report = run_interruptible(py, |stop| {
+        sim_fit(&base, &trials, &settings, &|_, _, _| {}, Some(stop))
+    })?
+    .map_err(sim_err)?;
+    let dict = to_py(py, &report)?.downcast_into::<PyDict>()?;
+    dict.set_item("scenario", PyScenario { inner: report.scenario.clone() })?;
+    Ok(dict)
+}

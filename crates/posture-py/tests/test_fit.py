@@ -1,0 +1,59 @@
+"""posture.fit: the keys of `posture-cli fit --json`, determinism, the fitted Scenario, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import posture
+
+from test_analyze import BDS, needs_bds
+
+KEYS = {
+    "params", "objective", "objective_terms", "start_objective", "evaluations", "termination",
+    "seeds", "lowpass_hz", "trials", "recorded", "fitted", "fitted_joints", "fitted_falls",
+    "sdf_grid_s", "scenario",
+}
+
+
+def _lqr_torque() -> posture.Scenario:
+    return posture.Scenario(controller="lqr", noise_input="torque", noise=0.002, noise_tau=3.0)
+
+
+@needs_bds
+def test_fit_of_a_bds_trial_has_the_cli_keys_and_a_runnable_scenario():
+    r = posture.fit([BDS / "BDS00001.txt"], _lqr_torque(), params=["q", "noise"], seeds=2, budget=6)
+    assert set(r) == KEYS
+    assert [p["name"] for p in r["params"]] == ["q", "noise"]
+    assert r["evaluations"] <= 6 and r["termination"] in ("budget", "converged")
+    assert r["recorded"]["rms_mm"]["n"] == 1 and r["fitted"]["rms_mm"]["n"] == 2
+    assert len(r["sdf_grid_s"]) == len(r["fitted"]["sdf_mean_mm2"]) == 31
+    s = r["scenario"]
+    assert isinstance(s, posture.Scenario)
+    fitted_noise = [p["value"] for p in r["params"] if p["name"] == "noise"][0]
+    assert s.noise == fitted_noise
+    run = posture.simulate(s)
+    assert not run.fell
+
+
+def test_fit_of_arrays_is_deterministic():
+    truth = posture.simulate(_lqr_torque().replace(seed=99))
+    rec = [(truth.cop, 100.0)]
+    a = posture.fit(rec, _lqr_torque(), params=["noise"], seeds=2, budget=4)
+    b = posture.fit(rec, _lqr_torque(), params=["noise"], seeds=2, budget=4, threads=1)
+    a.pop("scenario"), b.pop("scenario")
+    assert a == b
+
+
+def test_fit_errors_are_value_errors_naming_the_parameter():
+    rec = [(np.zeros(3000), 100.0)]
+    with pytest.raises(ValueError, match="params"):
+        posture.fit(rec, params=["tau"])
+    with pytest.raises(ValueError, match="noise_tau"):
+        posture.fit(rec, posture.Scenario(), params=["noise_tau"])
+    with pytest.raises(ValueError, match=r"recordings\[0\]"):
+        posture.fit([42])
+    with pytest.raises(ValueError, match="budget"):
+        posture.fit(rec, budget=0)
+    with pytest.raises(ValueError, match="height"):
+        posture.fit(rec, height=1.7)
