@@ -5,6 +5,20 @@ use posture::sim::{
 };
 
 /// `s` with the overrides applied (validated).
+/// The scenario these tests were written for: the default young adult's body, delays and
+/// plant with the NQR (q = 10) and white state noise, as the first paper defines its noise (the
+/// default itself now has the LQR and band-limited motor noise fitted to recordings).
+fn state_noise_base() -> Scenario {
+    Scenario {
+        controller: posture::sim::ControllerSpec::default(),
+        noise: posture::sim::Noise {
+            sigma: posture::sim::SMALL_STATE_NOISE,
+            ..posture::sim::Noise::default()
+        },
+        ..Scenario::default()
+    }
+}
+
 fn with(s: Scenario, o: Overrides) -> Scenario {
     o.applied_to(s).unwrap()
 }
@@ -13,7 +27,7 @@ fn with(s: Scenario, o: Overrides) -> Scenario {
 /// (as the paper simulated it): these tests are about the controllers and the predictor.
 fn base(controller: ControllerKind, delay: f64) -> Scenario {
     with(
-        Scenario::default(),
+        state_noise_base(),
         Overrides {
             body: Some(posture::model::Body::li2012()),
             controller: Some(controller),
@@ -160,7 +174,7 @@ fn noise_free_run_from_upright_stays_exactly_upright() {
         for estimator in [EstimatorKind::Kalman, EstimatorKind::Exact] {
             for plant in [PlantKind::Linear, PlantKind::Nonlinear] {
                 let s = with(
-                    Scenario::default(),
+                    state_noise_base(),
                     Overrides {
                         noise: Some(0.0),
                         duration: Some(5.0),
@@ -191,7 +205,7 @@ fn an_initial_lean_decays() {
     for controller in [ControllerKind::Lqr, ControllerKind::Nqr] {
         for plant in [PlantKind::Linear, PlantKind::Nonlinear] {
             let s = with(
-                Scenario::default(),
+                state_noise_base(),
                 Overrides {
                     noise: Some(0.0),
                     duration: Some(30.0),
@@ -228,7 +242,7 @@ fn an_initial_lean_decays() {
 #[test]
 fn same_seed_is_bit_identical_and_different_seeds_differ() {
     let s = with(
-        Scenario::default(),
+        state_noise_base(),
         Overrides {
             duration: Some(5.0),
             noise: Some(0.1),
@@ -257,7 +271,7 @@ fn same_seed_is_bit_identical_and_different_seeds_differ() {
 fn the_nonlinear_plant_falls_and_stops_there() {
     // A 20° lean with a 0.3 s loop delay each way cannot be recovered within the foot.
     let s = with(
-        Scenario::default(),
+        state_noise_base(),
         Overrides {
             noise: Some(0.0),
             duration: Some(10.0),
@@ -287,7 +301,7 @@ fn the_nonlinear_plant_falls_and_stops_there() {
 #[test]
 fn ensemble_equals_single_runs_and_its_statistics() {
     let s = with(
-        Scenario::default(),
+        state_noise_base(),
         Overrides {
             body: Some(posture::model::Body::winter()),
             controller: Some(ControllerKind::Lqr),

@@ -56,6 +56,12 @@ pub enum Command {
     /// flags of `simulate`; `--duration` is the perturbation's, `--run-duration` the run's.
     #[command(after_help = crate::commands::perturb::EXAMPLES)]
     Perturb(Box<crate::commands::perturb::PerturbArgs>),
+    /// Fit a scenario's q, delay and noise (or other --params) to force-plate recordings: the
+    /// AP stabilogram diffusion function, RMS and mean speed of the 10 Hz low-pass filtered
+    /// COP, over seeds with common random numbers; writes the fitted scenario as TOML. Takes
+    /// the scenario flags of `simulate` for the base scenario.
+    #[command(after_help = crate::commands::fit::EXAMPLES)]
+    Fit(Box<crate::commands::fit::FitArgs>),
 }
 
 /// Arguments of `plot`.
@@ -70,7 +76,7 @@ pub struct PlotArgs {
 }
 
 const SIMULATE_EXAMPLES: &str = "Examples:
-  posture-cli simulate                                  # NQR, 0.1 s delays, noise 0.01, 60 s, nonlinear plant
+  posture-cli simulate                                  # the fitted young adult (LQR, 0.1 s delays, motor noise)
   posture-cli simulate --delay 0.2 --noise 0.1          # the paper's large-noise case: falls, and says why
   posture-cli simulate --plant linear --base-of-support ignore   # the paper's linear model, COP unchecked
   posture-cli simulate --controller lqr --delay 0.2 --json
@@ -129,23 +135,27 @@ pub struct SimulateArgs {
     /// Motor delay, s (overrides --delay for the motor part). Default 0.1.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub motor_delay: Option<f64>,
-    /// Process-noise level sigma (dimensionless, the paper's ||epsilon|| at dt = 0.1 s). Default 0.01.
+    /// Process-noise level sigma (dimensionless: the paper's ||epsilon|| at dt = 0.1 s for state
+    /// noise, M g L for torque noise). Default: the scenario's (young-adult 0.0025, li2012 0.01).
     #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
     pub noise: Option<f64>,
-    /// Where the process noise enters: state (default; white, on the four states) or torque
-    /// (a band-limited joint torque whose stationary standard deviation is --noise, in M g L).
+    /// Where the process noise enters: state (white, on the four states; li2012's) or torque
+    /// (a band-limited joint torque whose stationary standard deviation is --noise, in M g L;
+    /// the young-adult default's).
     #[arg(long, value_name = "WHERE")]
     pub noise_input: Option<NoiseInputArg>,
-    /// Time constant of the first-order low-pass of the torque noise, s. Default 0.1.
+    /// Time constant of the first-order low-pass of the torque noise, s. Default: the
+    /// scenario's (young-adult 30, otherwise 0.1).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub noise_tau: Option<f64>,
     /// Standard deviation of white noise on each delayed measurement (dimensionless). Default 0.
     #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
     pub sensor_noise: Option<f64>,
-    /// Controller: nqr (quartic COP MPC, default), lqr or lqg (the second paper's).
+    /// Controller: nqr (quartic COP MPC; li2012's), lqr (the young-adult default's) or lqg (the
+    /// second paper's).
     #[arg(long, value_name = "KIND")]
     pub controller: Option<ControllerArg>,
-    /// COP weight q (dimensionless). Default 10.
+    /// COP weight q (dimensionless). Default: the scenario's (young-adult 4, li2012 10).
     #[arg(long, value_name = "Q", allow_negative_numbers = true)]
     pub q: Option<f64>,
     /// Ankle-torque weight r1. Default 1.

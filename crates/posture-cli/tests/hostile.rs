@@ -490,7 +490,10 @@ fn a_fall_in_the_first_step_says_so() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("fell within its first step"), "{out}");
     // A run whose metrics cover more than one sample says nothing of the kind.
-    let o = run_in(&d, &["simulate", "--noise", "1", "--duration", "1"]);
+    let o = run_in(
+        &d,
+        &["simulate", "--noise-input", "state", "--noise", "1", "--duration", "1"],
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("FELL") && !out.contains("first step"), "{out}");
     assert!(!out.contains("-0.0000"), "{out}");

@@ -133,11 +133,15 @@ fn lqg_json_reproduces_its_poles() {
 
 #[test]
 fn lqr_json_reproduces_its_poles_through_the_log_map() {
+    // White state noise: the LQR report covers the four-state Kalman filter (the default young
+    // adult's band-limited torque noise is refused, see `torque_noise_is_refused_by_name`).
     let j = poles_json(&[
         "--controller",
         "lqr",
         "--body",
         "winter",
+        "--noise-input",
+        "state",
         "--sensor-noise",
         "0.001",
     ]);
@@ -159,7 +163,7 @@ fn lqr_json_reproduces_its_poles_through_the_log_map() {
     same_set(&est, &poles(&j["estimator"]), EIG_TOL);
     assert_eq!(j["deadbeat"], 0);
     // Exact measurements: the filter is deadbeat, its four poles are counted, not listed.
-    let j = poles_json(&["--controller", "lqr", "--body", "winter"]);
+    let j = poles_json(&["--controller", "lqr", "--body", "winter", "--noise-input", "state"]);
     assert_eq!(j["deadbeat"], 8);
     assert!(j["estimator"].as_array().unwrap().is_empty());
 }
@@ -202,4 +206,14 @@ fn plot_writes_the_three_pole_maps_and_bad_input_exits_2() {
             "{args:?}"
         );
     }
+}
+
+#[test]
+fn torque_noise_is_refused_by_name() {
+    // The default young adult has band-limited torque noise, whose filter has six states; the
+    // LQR report says so and exits 2 instead of reporting another filter's poles.
+    let out = Command::new(bin()).args(["poles"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("noise.input = torque") && err.contains("state"), "{err}");
 }

@@ -61,8 +61,17 @@ fn simulate_json_metrics_are_bit_identical_to_the_recorded_ones() {
             .iter()
             .map(|f| f.as_str().unwrap().to_string())
             .collect();
+        // The cases were recorded before the default young adult was fitted (LQR, torque
+        // noise); they leave the controller weights and the noise input at the values the
+        // li2012 scenario still has (NQR settings, q = 10, white state noise), and check the
+        // base of support unless they say otherwise, as the default then did.
+        let mut pinned = vec!["--scenario".to_string(), "li2012".to_string()];
+        if !flags.iter().any(|f| f == "--base-of-support") {
+            pinned.extend(["--base-of-support".to_string(), "check".to_string()]);
+        }
         let out = Command::new(bin())
             .arg("simulate")
+            .args(&pinned)
             .args(&flags)
             .arg("--json")
             .output()

@@ -68,8 +68,15 @@ fn synthetic_steps(n: usize) -> Vec<StepRecord> {
 }
 
 fn scenario() -> Scenario {
+    // The golden file's scenario: white state noise and the NQR's settings, as the default
+    // had when the file was written (the default now has fitted torque noise and the LQR).
     let mut s = Scenario {
         seed: 7,
+        controller: posture_sim::ControllerSpec::default(),
+        noise: posture_sim::Noise {
+            sigma: posture_sim::SMALL_STATE_NOISE,
+            ..posture_sim::Noise::default()
+        },
         ..Scenario::default()
     };
     s.timing.duration_s = 0.05;

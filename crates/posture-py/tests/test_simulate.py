@@ -41,7 +41,7 @@ def test_shapes_and_units():
 
 
 def test_metrics_and_solver_dicts():
-    r = posture.simulate(**SHORT, seed=2)
+    r = posture.simulate(**SHORT, seed=2, controller="nqr")
     m = r.metrics
     assert set(m) == {"ankle", "hip", "cop", "sdf"}
     assert set(m["ankle"]) == JOINT_KEYS and set(m["hip"]) == JOINT_KEYS
@@ -100,14 +100,19 @@ def test_scenario_fields_and_replace():
     assert s.steps == 6000 and s.horizon_steps == 400
     t = s.replace(motor_delay=0.1, controller="lqr")
     assert t.sensory_delay == 0.05 and t.motor_delay == 0.1 and t.controller == "lqr"
-    assert s.controller == "nqr"
+    assert s.controller == "lqr"
     assert posture.Scenario.from_toml(t.to_toml()) == t
     assert pickle.loads(pickle.dumps(t)) == t
     d = posture.Scenario().to_dict()
     assert d["timing"]["dt_s"] == 0.01 and d["timing"]["duration_s"] == 60.0
-    assert d["controller"]["kind"] == "nqr"
-    assert d["controller"]["q"] == 10.0 and d["controller"]["cop_power"] == 4
-    assert d["noise"]["sigma"] == 0.0006 and d["plant"]["kind"] == "nonlinear"
+    # The default young adult (fitted to the shared recordings, see the README).
+    assert d["controller"]["kind"] == "lqr"
+    assert d["controller"]["q"] == 4.0 and d["controller"]["cop_power"] == 4
+    assert d["noise"]["sigma"] == 0.0025 and d["noise"]["input"] == "torque"
+    assert d["noise"]["tau_s"] == 30.0 and d["plant"]["kind"] == "nonlinear"
+    li = posture.Scenario.named("li2012").to_dict()
+    assert li["controller"]["kind"] == "nqr" and li["controller"]["q"] == 10.0
+    assert li["noise"]["sigma"] == 0.01 and li["noise"]["input"] == "state"
 
 
 @pytest.mark.parametrize(

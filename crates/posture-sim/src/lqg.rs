@@ -57,8 +57,8 @@ pub const MAX_ACTIVATION_TAU_S: f64 = 10.0;
 
 /// The `mihelj2003` named scenario: the second paper's subject (`mihelj2003` body) on the
 /// nonlinear plant, LQG with a 0.1 s activation and a 4th-order Padé model of the 0.1 s
-/// processing (motor) delay, no sensory delay, the default young adult's small state noise
-/// ([`crate::DEFAULT_NOISE`]), dt 0.01 s, 60 s.
+/// processing (motor) delay, no sensory delay, small white state noise
+/// ([`crate::scenario::SMALL_STATE_NOISE`]), dt 0.01 s, 60 s.
 pub fn mihelj2003() -> Scenario {
     let mut s = Scenario {
         body: posture_model::Body::mihelj2003(),
@@ -67,9 +67,10 @@ pub fn mihelj2003() -> Scenario {
             motor_s: 0.1,
         },
         noise: Noise {
-            sigma: crate::DEFAULT_NOISE,
+            sigma: crate::scenario::SMALL_STATE_NOISE,
             ..Noise::default()
         },
+        controller: crate::scenario::ControllerSpec::default(),
         plant: PlantSpec {
             kind: PlantKind::Nonlinear,
             ..PlantSpec::default()

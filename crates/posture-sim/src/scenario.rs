@@ -39,6 +39,17 @@ pub enum ControllerKind {
     Lqg,
 }
 
+impl ControllerKind {
+    /// The name of the TOML, the JSON and `--controller`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Nqr => "nqr",
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::Lqg => "lqg",
+        }
+    }
+}
+
 /// Which state estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -59,6 +70,16 @@ pub enum PlantKind {
     /// The full nonlinear dynamics (RK4, torque held over each step) and the nonlinear COP.
     #[default]
     Nonlinear,
+}
+
+impl PlantKind {
+    /// The name of the TOML, the JSON and `--plant`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Linear => "linear",
+            PlantKind::Nonlinear => "nonlinear",
+        }
+    }
 }
 
 /// Sampling: `[timing]` in TOML.
@@ -271,13 +292,28 @@ pub struct Scenario {
     pub perturbation: Vec<crate::perturbation::Perturbation>,
 }
 
-/// The default scenario's process-noise level (state noise, the paper's `||ε||` at 0.1 s).
+/// The default scenario's motor noise: the stationary standard deviation of the band-limited
+/// joint-torque noise, in `M g L` (about 1.8 N m at the ankle of the 76 kg, 1.76 m `winter`
+/// body).
 ///
-/// Chosen so that the default young adult (the `winter` body, nonlinear plant, NQR with
-/// `q = 10`, 0.1 s delays each way) sways with the AP COP RMS of the eyes-open, firm-surface
-/// trials of the shared recordings (`data/bds`: 2.1-5.6 mm, mean 3.7 mm over six trials of two
-/// young adults); see the README for the command that reproduces the comparison.
-pub const DEFAULT_NOISE: f64 = 0.0006;
+/// The default young adult is the fit (`posture-cli fit`, LQR, parameters `q`, `noise` and
+/// `noise_tau`, 10 seeds, delays held at 0.1 s each way) to the six eyes-open, firm-surface
+/// trials of the two young adults of the shared recordings (`data/bds` BDS00001-3 and
+/// BDS00139-141), rounded: the fit gave `q = 4.39`, `σ = 0.00250`, `τ = 29.6 s`. The README
+/// gives the command, and what the fit does and does not match.
+pub const DEFAULT_NOISE: f64 = 0.0025;
+
+/// The default scenario's torque-noise time constant, s (the fit's 29.6 s, rounded): the
+/// motor noise drifts over tens of seconds, slower than the body's sway.
+pub const DEFAULT_NOISE_TAU_S: f64 = 30.0;
+
+/// The default scenario's COP weight `q` (LQR; the fit's 4.39, rounded).
+pub const DEFAULT_Q: f64 = 4.0;
+
+/// The state-noise level of the `mihelj2003` scenario (white noise on the four states, the
+/// paper's `||ε||` at 0.1 s): small, so that the second paper's deterministic experiments
+/// (poles, pulses) are not drowned. It was the hand-calibrated default of earlier versions.
+pub const SMALL_STATE_NOISE: f64 = 0.0006;
 
 impl Default for Scenario {
     /// The default: a young adult standing quietly (DESIGN.md section 2), see
@@ -292,9 +328,15 @@ impl Default for Scenario {
             delays: Delays::default(),
             noise: Noise {
                 sigma: DEFAULT_NOISE,
+                input: NoiseInput::Torque,
+                tau_s: DEFAULT_NOISE_TAU_S,
                 ..Noise::default()
             },
-            controller: ControllerSpec::default(),
+            controller: ControllerSpec {
+                kind: ControllerKind::Lqr,
+                q: DEFAULT_Q,
+                ..ControllerSpec::default()
+            },
             plant: PlantSpec::default(),
             perturbation: Vec::new(),
         }
@@ -305,7 +347,7 @@ impl Default for Scenario {
 pub const NAMED_SCENARIOS: [(&str, &str); 3] = [
     (
         "young-adult",
-        "the default: a young adult standing quietly (winter body, nonlinear plant, NQR, 0.1 s delays, noise calibrated to the shared recordings)",
+        "the default: a young adult standing quietly, fitted to the shared recordings (winter body, nonlinear plant, LQR q = 4, 0.1 s delays, band-limited motor noise 0.0025 M g L with a 30 s time constant)",
     ),
     (
         "li2012",
@@ -403,6 +445,7 @@ impl Scenario {
             "li2012" => Ok(Self {
                 body: Body::li2012(),
                 noise: Noise::default(),
+                controller: ControllerSpec::default(),
                 plant: PlantSpec {
                     kind: PlantKind::Linear,
                     base_of_support: BaseOfSupport::Ignore,

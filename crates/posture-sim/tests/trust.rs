@@ -8,8 +8,19 @@ use posture_sim::{
     NullRecorder, Overrides, PlantKind, Scenario,
 };
 
+/// The base these tests were written for: the default young adult's body, delays and plant
+/// with the NQR (q = 10) and white state noise (the default now has the LQR and band-limited
+/// motor noise fitted to recordings); each test sets what it varies.
 fn scenario(o: Overrides) -> Scenario {
-    o.applied_to(Scenario::default()).expect("valid scenario")
+    let base = Scenario {
+        controller: posture_sim::ControllerSpec::default(),
+        noise: posture_sim::Noise {
+            sigma: posture_sim::SMALL_STATE_NOISE,
+            ..posture_sim::Noise::default()
+        },
+        ..Scenario::default()
+    };
+    o.applied_to(base).expect("valid scenario")
 }
 
 /// A standable scenario on the realistic body and the paper's linear plant.
