@@ -59,8 +59,8 @@ pub use fit::{
     CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,
 };
 pub use planar::{
-    f_quantile_2, planar_cop_metrics, prediction_ellipse_area_cm2, resultant_mean_frequency_hz,
-    resultant_mean_speed_cm_s, PlanarCopMetrics,
+    f_quantile_2, planar_cop_metrics, prediction_ellipse, prediction_ellipse_area_cm2,
+    resultant_mean_frequency_hz, resultant_mean_speed_cm_s, PlanarCopMetrics, PredictionEllipse,
 };
 pub use psd::{welch, Psd, WelchOptions};
 pub use sdf::{max_lag_for_record, stabilogram_diffusion, SdfCurve, DEFAULT_SDF_MAX_LAG_S};

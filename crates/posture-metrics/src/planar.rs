@@ -56,19 +56,56 @@ pub fn f_quantile_2(p: f64, d2: f64) -> Result<f64> {
     Ok(0.5 * d2 * (-(2.0 / d2) * (-p).ln_1p()).exp_m1())
 }
 
-/// Area of the `p` prediction ellipse of the points `(ap_k, ml_k)` (m), cm²:
-///
-/// `area = pi sqrt(det S) F(p; 2, n - 2) 2 (n - 1)(n + 1) / (n (n - 2))`
-///
-/// with `S` the 2 x 2 sample covariance (normalised by `n - 1`) and `F` the quantile of
-/// [`f_quantile_2`]: the region that holds a new point from the same bivariate normal with
-/// probability `p` (the data set authors' `COParea` for `p = 0.95`). The covariance is computed
-/// about the means in two passes (no cancellation against a large mean offset).
+/// The `p` prediction ellipse of the points `(ap_k, ml_k)`, see [`prediction_ellipse`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PredictionEllipse {
+    /// Centre (the means), `[ap, ml]`, m.
+    pub center_m: [f64; 2],
+    /// Sample covariance (normalised by `n - 1`), `[[s_aa, s_am], [s_am, s_mm]]`, m².
+    pub covariance_m2: [[f64; 2]; 2],
+    /// The scale `k² = F(p; 2, n - 2) 2 (n - 1)(n + 1) / (n (n - 2))`: the ellipse is
+    /// `(x - c)ᵀ S⁻¹ (x - c) = k²`.
+    pub k2: f64,
+    /// Semi-axes, major then minor, m: `sqrt(k² λ)` for the eigenvalues `λ` of `S`.
+    pub semi_axes_m: [f64; 2],
+    /// Direction of the major axis, rad, measured from the AP axis towards the ML axis.
+    pub major_angle_rad: f64,
+    /// Area, cm² (`pi sqrt(det S) k²`, the value of [`prediction_ellipse_area_cm2`]).
+    pub area_cm2: f64,
+}
+
+impl PredictionEllipse {
+    /// `n` points `(ap, ml)` in m on the ellipse, the first repeated at the end (a closed
+    /// outline for drawing); `n` at least 3.
+    pub fn outline(&self, n: usize) -> Vec<(f64, f64)> {
+        let n = n.max(3);
+        let (c, s) = (self.major_angle_rad.cos(), self.major_angle_rad.sin());
+        let [a, b] = self.semi_axes_m;
+        (0..=n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * (i % n) as f64 / n as f64;
+                let (u, v) = (a * t.cos(), b * t.sin());
+                (
+                    self.center_m[0] + u * c - v * s,
+                    self.center_m[1] + u * s + v * c,
+                )
+            })
+            .collect()
+    }
+}
+
+/// The `p` prediction ellipse of the points `(ap_k, ml_k)` (m): the region
+/// `(x - c)ᵀ S⁻¹ (x - c) <= k²` with `c` the means, `S` the 2 x 2 sample covariance
+/// (normalised by `n - 1`) and `k² = F(p; 2, n - 2) 2 (n - 1)(n + 1) / (n (n - 2))` (the
+/// quantile of [`f_quantile_2`]), which holds a new point from the same bivariate normal with
+/// probability `p`. Its area `pi sqrt(det S) k²` is [`prediction_ellipse_area_cm2`] (the data
+/// set authors' `COParea` for `p = 0.95`). The covariance is computed about the means in two
+/// passes (no cancellation against a large mean offset).
 ///
 /// # Errors
 /// [`MetricsError::InvalidParameter`] naming `ap` / `ml` (fewer than 3 samples, non-finite
 /// samples, different lengths) or `p` (not in `(0, 1)`).
-pub fn prediction_ellipse_area_cm2(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result<f64> {
+pub fn prediction_ellipse(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result<PredictionEllipse> {
     check_pair(ap_m, ml_m, 3)?;
     let n = ap_m.len() as f64;
     let ma = ap_m.iter().sum::<f64>() / n;
@@ -85,7 +122,36 @@ pub fn prediction_ellipse_area_cm2(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result
     let det = (saa * sbb - sab * sab).max(0.0);
     let f = f_quantile_2(p, n - 2.0)?;
     let scale = 2.0 * (n - 1.0) * (n + 1.0) / (n * (n - 2.0));
-    Ok(std::f64::consts::PI * det.sqrt() * f * scale * CM2_PER_M2)
+    let area_cm2 = std::f64::consts::PI * det.sqrt() * f * scale * CM2_PER_M2;
+    // Eigenvalues of the symmetric 2 x 2 S: their mean +- the radius.
+    let (mean, half) = (0.5 * (saa + sbb), 0.5 * (saa - sbb));
+    let radius = half.hypot(sab);
+    let k2 = f * scale;
+    let axis = |lambda: f64| (k2 * lambda.max(0.0)).sqrt();
+    Ok(PredictionEllipse {
+        center_m: [ma, mb],
+        covariance_m2: [[saa, sab], [sab, sbb]],
+        k2,
+        semi_axes_m: [axis(mean + radius), axis(mean - radius)],
+        major_angle_rad: 0.5 * (2.0 * sab).atan2(saa - sbb),
+        area_cm2,
+    })
+}
+
+/// Area of the `p` prediction ellipse of the points `(ap_k, ml_k)` (m), cm²:
+///
+/// `area = pi sqrt(det S) F(p; 2, n - 2) 2 (n - 1)(n + 1) / (n (n - 2))`
+///
+/// with `S` the 2 x 2 sample covariance (normalised by `n - 1`) and `F` the quantile of
+/// [`f_quantile_2`]: the area of [`prediction_ellipse`], the region that holds a new point
+/// from the same bivariate normal with probability `p` (the data set authors' `COParea` for
+/// `p = 0.95`).
+///
+/// # Errors
+/// [`MetricsError::InvalidParameter`] naming `ap` / `ml` (fewer than 3 samples, non-finite
+/// samples, different lengths) or `p` (not in `(0, 1)`).
+pub fn prediction_ellipse_area_cm2(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result<f64> {
+    Ok(prediction_ellipse(ap_m, ml_m, p)?.area_cm2)
 }
 
 /// Resultant mean speed, cm/s: the planar path length

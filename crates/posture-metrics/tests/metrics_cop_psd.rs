@@ -5,8 +5,9 @@ use std::f64::consts::PI;
 
 use posture_metrics::{
     cop_axis_metrics, cop_metrics, f_quantile_2, mean_frequency_hz, mean_speed_mm_s,
-    planar_cop_metrics, prediction_ellipse_area_cm2, resultant_mean_frequency_hz,
-    resultant_mean_speed_cm_s, sd_deg, welch, MetricsError, WelchOptions,
+    planar_cop_metrics, prediction_ellipse, prediction_ellipse_area_cm2,
+    resultant_mean_frequency_hz, resultant_mean_speed_cm_s, sd_deg, welch, MetricsError,
+    WelchOptions,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -246,6 +247,32 @@ fn prediction_ellipse_of_a_gaussian_sample() {
     let expected = PI * (eig[0] * c).sqrt() * (eig[1] * c).sqrt() * 1e4;
     let got = prediction_ellipse_area_cm2(a, b, 0.95).unwrap();
     assert!(rel(got, expected) < 1e-10, "{got} vs {expected}");
+
+    // The drawn ellipse: the same covariance and quantile, semi-axes sqrt(c lambda), its
+    // outline on (x - m)' S^-1 (x - m) = c, and the area of the outline's polygon.
+    let e = prediction_ellipse(a, b, 0.95).unwrap();
+    assert_eq!(e.area_cm2, got);
+    assert!(rel(e.k2, c) < 1e-12);
+    let (lmax, lmin) = (eig[0].max(eig[1]), eig[0].min(eig[1]));
+    assert!(rel(e.semi_axes_m[0], (c * lmax).sqrt()) < 1e-10);
+    assert!(rel(e.semi_axes_m[1], (c * lmin).sqrt()) < 1e-10);
+    let inv = s.try_inverse().unwrap();
+    let outline = e.outline(720);
+    assert_eq!(outline.first(), outline.last());
+    for &(x, y) in &outline {
+        let d = nalgebra::Vector2::new(x - e.center_m[0], y - e.center_m[1]);
+        let q = (d.transpose() * inv * d)[(0, 0)];
+        assert!(rel(q, c) < 1e-9, "{q} vs {c}");
+    }
+    let shoelace: f64 = outline
+        .windows(2)
+        .map(|w| w[0].0 * w[1].1 - w[1].0 * w[0].1)
+        .sum::<f64>()
+        .abs()
+        * 0.5
+        * 1e4;
+    // A 720-gon inscribed in the ellipse: area smaller by (2 pi / 720)^2 / 6 = 1.3e-5.
+    assert!(rel(shoelace, got) < 2e-5, "{shoelace} vs {got}");
 }
 
 #[test]
