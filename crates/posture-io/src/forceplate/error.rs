@@ -46,6 +46,17 @@ pub enum ForcePlateError {
         /// What is wrong.
         message: String,
     },
+    /// A C3D file is damaged or truncated, or one of its parameters is missing or unusable.
+    #[error("{}: {field}: {message}", path.display())]
+    C3d {
+        /// The file.
+        path: PathBuf,
+        /// The part of the file: `header`, `parameters`, `data`, a parameter as `GROUP:NAME`,
+        /// `plate`, or `COP`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A reader option is out of range.
     #[error("invalid {name} = {value}: {valid}")]
     InvalidOption {

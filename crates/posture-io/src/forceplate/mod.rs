@@ -1,6 +1,7 @@
-//! Force-plate recordings: readers of the BDS text format ([`read_bds`]) and of generic CSV/TSV
-//! tables with named COP, or force and moment, columns ([`read_table`]), and the posturography
-//! of a recording ([`analyze_recording`]).
+//! Force-plate recordings: readers of the BDS text format ([`read_bds`]), of generic CSV/TSV
+//! tables with named COP, or force and moment, columns ([`read_table`]) and of C3D force
+//! platforms of types 2 and 4 ([`read_c3d`]), the format of a file ([`detect_format`]), and the
+//! posturography of a recording ([`analyze_recording`]).
 //!
 //! Every reader returns a [`CopRecording`]: the antero-posterior (AP) and medio-lateral (ML)
 //! COP in metres at a constant rate. The AP/ML assignment and the signs are decided per format
@@ -9,6 +10,7 @@
 //! `c -> -c`); they do depend on which axis is AP.
 
 mod bds;
+mod c3d;
 pub mod error;
 mod table;
 
@@ -17,6 +19,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use bds::{parse_bds, read_bds, BDS_HEADER};
+pub use c3d::{
+    is_c3d, looks_like_c3d, parse_c3d, read_c3d, MAX_C3D_BYTES, PLATE_EDGE_MARGIN, RAW_GROUP,
+};
 pub use error::{ForcePlateError, Result};
 pub use table::{
     cop_from_forces, parse_table, read_table, CopColumns, Delimiter, LengthUnit, RateSource,
@@ -154,17 +159,12 @@ pub fn analyze_recording(rec: &CopRecording) -> Result<TrialAnalysis> {
     let cop =
         posture_metrics::planar_cop_metrics(&rec.ap_m, &rec.ml_m, rec.rate_hz).map_err(err)?;
     let ap = posture_metrics::cop_axis_metrics(&rec.ap_m, rec.rate_hz).map_err(err)?;
-    let dt = 1.0 / rec.rate_hz;
-    let max_lag = posture_metrics::max_lag_for_record(rec.len() as f64 * dt);
-    let sdf_ap = posture_metrics::stabilogram_diffusion(&rec.ap_m, dt, max_lag)
-        .ok()
-        .and_then(|c| posture_metrics::fit_sdf_default(&c).ok())
-        .map(|f| SdfSummary {
-            critical_time_s: f.critical_time_s,
-            critical_msd_mm2: f.critical_msd_mm2,
-            d_short_mm2_s: f.d_short_mm2_s,
-            d_long_mm2_s: f.d_long_mm2_s,
-        });
+    let sdf_ap = recording_sdf(rec).1.map(|f| SdfSummary {
+        critical_time_s: f.critical_time_s,
+        critical_msd_mm2: f.critical_msd_mm2,
+        d_short_mm2_s: f.d_short_mm2_s,
+        d_long_mm2_s: f.d_long_mm2_s,
+    });
     Ok(TrialAnalysis {
         file: rec.source.display().to_string(),
         n: rec.len(),
@@ -173,6 +173,67 @@ pub fn analyze_recording(rec: &CopRecording) -> Result<TrialAnalysis> {
         ap,
         sdf_ap,
     })
+}
+
+/// The AP stabilogram diffusion function of a recording, lags up to
+/// [`posture_metrics::max_lag_for_record`]`(N / rate)`, and its default fit
+/// ([`posture_metrics::fit_sdf_default`], the Collins-De Luca regions): what
+/// [`analyze_recording`] reports and [`crate::figures::recording`] draws. `None` where the record
+/// is too short for the curve or the fit.
+pub fn recording_sdf(
+    rec: &CopRecording,
+) -> (
+    Option<posture_metrics::SdfCurve>,
+    Option<posture_metrics::SdfFit>,
+) {
+    let dt = 1.0 / rec.rate_hz;
+    let max_lag = posture_metrics::max_lag_for_record(rec.len() as f64 * dt);
+    let curve = posture_metrics::stabilogram_diffusion(&rec.ap_m, dt, max_lag).ok();
+    let fit = curve
+        .as_ref()
+        .and_then(|c| posture_metrics::fit_sdf_default(c).ok());
+    (curve, fit)
+}
+
+/// A force-plate file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FileFormat {
+    /// BDS text ([`read_bds`]).
+    Bds,
+    /// Comma-separated table ([`read_table`]).
+    Csv,
+    /// Tab-separated table ([`read_table`]).
+    Tsv,
+    /// C3D ([`read_c3d`]).
+    C3d,
+}
+
+/// The format of a file when none is given: C3D for a `.c3d` name or a C3D header
+/// ([`is_c3d`]), BDS when the first line is [`BDS_HEADER`], else CSV for a `.csv` name and TSV
+/// otherwise. An unreadable file is TSV here; reading it then names the error.
+pub fn detect_format(path: &Path) -> FileFormat {
+    if is_c3d(path) {
+        return FileFormat::C3d;
+    }
+    let mut head = Vec::new();
+    if let Ok(f) = std::fs::File::open(path) {
+        use std::io::Read;
+        // The BDS header is 70 bytes; 4 KiB holds any first line that could be it.
+        let _ = f.take(4096).read_to_end(&mut head);
+    }
+    let text = String::from_utf8_lossy(&head);
+    let first = text.lines().next().unwrap_or("").trim_end_matches('\r');
+    let fields: Vec<&str> = first.split('\t').map(str::trim).collect();
+    if fields == BDS_HEADER {
+        FileFormat::Bds
+    } else if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        FileFormat::Csv
+    } else {
+        FileFormat::Tsv
+    }
 }
 
 pub(crate) fn read_text(path: &Path) -> Result<String> {
