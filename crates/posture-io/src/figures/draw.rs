@@ -6,12 +6,12 @@ use posture_metrics as metrics;
 use super::{PlotData, MAX_DRAWN_POINTS};
 use crate::error::{IoError, Result};
 
-const SIZE_ONE: (u32, u32) = (1000, 560);
-const SIZE_TWO: (u32, u32) = (1000, 800);
+pub(super) const SIZE_ONE: (u32, u32) = (1000, 560);
+pub(super) const SIZE_TWO: (u32, u32) = (1000, 800);
 pub(super) const FONT: &str = "sans-serif";
-const BLUE_: RGBColor = RGBColor(31, 90, 190);
-const GREEN_: RGBColor = RGBColor(20, 140, 70);
-const RED_: RGBColor = RGBColor(205, 30, 30);
+pub(super) const BLUE_: RGBColor = RGBColor(31, 90, 190);
+pub(super) const GREEN_: RGBColor = RGBColor(20, 140, 70);
+pub(super) const RED_: RGBColor = RGBColor(205, 30, 30);
 pub(super) const GREY_: RGBColor = RGBColor(120, 120, 120);
 /// Fill of the intervals in which a perturbation acts.
 const SHADE_: RGBColor = RGBColor(255, 200, 120);
@@ -21,7 +21,7 @@ pub(super) fn pe<E: std::fmt::Display>(e: E) -> IoError {
 }
 
 /// Min/max envelope of a series, at most [`MAX_DRAWN_POINTS`] points, in time order.
-fn envelope(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
+pub(super) fn envelope(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
     let n = xs.len().min(ys.len());
     if n <= MAX_DRAWN_POINTS {
         return xs.iter().copied().zip(ys.iter().copied()).take(n).collect();
@@ -356,105 +356,113 @@ pub(super) fn torques_figure(d: &PlotData) -> Result<String> {
 }
 
 pub(super) fn sdf_figure(d: &PlotData) -> Result<String> {
-    with_root(
-        SIZE_ONE,
-        d,
-        "Stabilogram diffusion function (cf. Fig. 8)",
-        |area| {
-            let Some(curve) = &d.sdf else {
-                area.draw(&Text::new(
-                    "run too short for the stabilogram diffusion function",
-                    (40, 60),
-                    (FONT, 20).into_font(),
-                ))
-                .map_err(pe)?;
-                return Ok(());
-            };
-            let x1 = curve.lags_s.last().copied().unwrap_or(1.0).max(1e-9);
-            let fit_ends: Vec<f64> = d
-                .sdf_fit
-                .iter()
-                .flat_map(|f| [&f.short_term, &f.long_term])
-                .flat_map(|l| [l.value_at(l.start_s), l.value_at(l.end_s)])
-                .collect();
-            let (lo, hi) = range_of(
-                "the stabilogram diffusion function",
-                [curve.msd_mm2.as_slice(), fit_ends.as_slice()],
-            )?;
-            let caption = match &d.sdf_fit {
-                Some(f) => format!(
-                    "critical point {:.3} s, {:.4} mm²; D_short {:.4} mm²/s, D_long {:.4} mm²/s",
-                    f.critical_time_s, f.critical_msd_mm2, f.d_short_mm2_s, f.d_long_mm2_s
-                ),
-                None => "two-region fit not available".to_string(),
-            };
-            let mut chart = ChartBuilder::on(area)
-                .caption(caption, (FONT, 20))
-                .margin(12)
-                .x_label_area_size(45)
-                .y_label_area_size(88)
-                .build_cartesian_2d(0.0..x1, lo.min(0.0)..hi)
-                .map_err(pe)?;
-            chart
-                .configure_mesh()
-                .x_desc("time interval Δt (s)")
-                .y_desc("mean squared COP displacement (mm²)")
-                .label_style((FONT, 15))
-                .axis_desc_style((FONT, 16))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(pe)?;
-            chart
-                .draw_series(LineSeries::new(
-                    envelope(&curve.lags_s, &curve.msd_mm2),
-                    BLUE_.stroke_width(2),
-                ))
-                .map_err(pe)?
-                .label("SDF")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], BLUE_.stroke_width(2))
-                });
-            if let Some(f) = &d.sdf_fit {
-                for (line, color, name, dcoef) in [
-                    (&f.short_term, RED_, "short-term fit", f.d_short_mm2_s),
-                    (&f.long_term, GREEN_, "long-term fit", f.d_long_mm2_s),
-                ] {
-                    let seg = vec![
-                        (line.start_s, line.value_at(line.start_s)),
-                        (line.end_s, line.value_at(line.end_s)),
-                    ];
-                    chart
-                        .draw_series(DashedLineSeries::new(seg, 8, 5, color.stroke_width(2)))
-                        .map_err(pe)?
-                        .label(format!("{name}, D = {dcoef:.4} mm²/s"))
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
-                }
+    sdf_svg(
+        &title(d, "Stabilogram diffusion function (cf. Fig. 8)"),
+        &d.scenario_line,
+        d.sdf.as_ref(),
+        d.sdf_fit.as_ref(),
+    )
+}
+
+/// The stabilogram diffusion function `curve` with its two-region `fit` and critical point
+/// (simulated runs and recordings alike), under `title` and `subtitle`.
+pub(super) fn sdf_svg(
+    title: &str,
+    subtitle: &str,
+    curve: Option<&metrics::SdfCurve>,
+    fit: Option<&metrics::SdfFit>,
+) -> Result<String> {
+    titled_svg(SIZE_ONE, title, subtitle, |area| {
+        let Some(curve) = curve else {
+            area.draw(&Text::new(
+                "run too short for the stabilogram diffusion function",
+                (40, 60),
+                (FONT, 20).into_font(),
+            ))
+            .map_err(pe)?;
+            return Ok(());
+        };
+        let x1 = curve.lags_s.last().copied().unwrap_or(1.0).max(1e-9);
+        let fit_ends: Vec<f64> = fit
+            .iter()
+            .flat_map(|f| [&f.short_term, &f.long_term])
+            .flat_map(|l| [l.value_at(l.start_s), l.value_at(l.end_s)])
+            .collect();
+        let (lo, hi) = range_of(
+            "the stabilogram diffusion function",
+            [curve.msd_mm2.as_slice(), fit_ends.as_slice()],
+        )?;
+        let caption = match fit {
+            Some(f) => format!(
+                "critical point {:.3} s, {:.4} mm²; D_short {:.4} mm²/s, D_long {:.4} mm²/s",
+                f.critical_time_s, f.critical_msd_mm2, f.d_short_mm2_s, f.d_long_mm2_s
+            ),
+            None => "two-region fit not available".to_string(),
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, (FONT, 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(88)
+            .build_cartesian_2d(0.0..x1, lo.min(0.0)..hi)
+            .map_err(pe)?;
+        chart
+            .configure_mesh()
+            .x_desc("time interval Δt (s)")
+            .y_desc("mean squared COP displacement (mm²)")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(pe)?;
+        chart
+            .draw_series(LineSeries::new(
+                envelope(&curve.lags_s, &curve.msd_mm2),
+                BLUE_.stroke_width(2),
+            ))
+            .map_err(pe)?
+            .label("SDF")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE_.stroke_width(2)));
+        if let Some(f) = fit {
+            for (line, color, name, dcoef) in [
+                (&f.short_term, RED_, "short-term fit", f.d_short_mm2_s),
+                (&f.long_term, GREEN_, "long-term fit", f.d_long_mm2_s),
+            ] {
+                let seg = vec![
+                    (line.start_s, line.value_at(line.start_s)),
+                    (line.end_s, line.value_at(line.end_s)),
+                ];
                 chart
-                    .draw_series(std::iter::once(Circle::new(
-                        (f.critical_time_s, f.critical_msd_mm2),
-                        6,
-                        BLACK.filled(),
-                    )))
+                    .draw_series(DashedLineSeries::new(seg, 8, 5, color.stroke_width(2)))
                     .map_err(pe)?
-                    .label(format!(
-                        "critical point ({:.3} s, {:.4} mm²)",
-                        f.critical_time_s, f.critical_msd_mm2
-                    ))
-                    .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
+                    .label(format!("{name}, D = {dcoef:.4} mm²/s"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
             }
             chart
-                .configure_series_labels()
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(GREY_)
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
-                .map_err(pe)?;
-            Ok(())
-        },
-    )
+                .draw_series(std::iter::once(Circle::new(
+                    (f.critical_time_s, f.critical_msd_mm2),
+                    6,
+                    BLACK.filled(),
+                )))
+                .map_err(pe)?
+                .label(format!(
+                    "critical point ({:.3} s, {:.4} mm²)",
+                    f.critical_time_s, f.critical_msd_mm2
+                ))
+                .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(GREY_)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(pe)?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -14,10 +14,12 @@
 //! [`MAX_DRAWN_POINTS`] points per line (every sample's extreme is kept, so the figure looks
 //! like the full series). The intervals in which a perturbation acts are shaded on the time
 //! courses (from its start to the end of its window; to the end of the run for a `step` or
-//! `ramp`, which stay on). [`sweep`] draws perturbation sweeps.
+//! `ramp`, which stay on). [`sweep`] draws perturbation sweeps, [`poles`] pole maps, and
+//! [`recording`] the stabilogram and SDF of a force-plate recording.
 
 mod draw;
 pub mod poles;
+pub mod recording;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
