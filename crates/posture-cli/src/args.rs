@@ -35,11 +35,10 @@ pub enum Command {
         after_help = "Examples:\n  posture-cli simulate --duration 120 --out run.mcap\n  posture-cli plot run.mcap -o figs"
     )]
     Plot(PlotArgs),
-    /// Posturography of force-plate recordings (BDS text, CSV/TSV): 95% ellipse area,
-    /// resultant speed and mean frequency, AP RMS/range/speed/frequency and the AP SDF fit.
-    #[command(
-        after_help = "Examples:\n  posture-cli analyze data/bds/BDS00001.txt --json\n  posture-cli analyze trial.csv --cop-ap copx --cop-ml copy --units cm --rate 100"
-    )]
+    /// Posturography of force-plate recordings (BDS text, CSV/TSV, C3D force platforms): 95%
+    /// ellipse area, resultant speed and mean frequency, AP RMS/range/speed/frequency and the
+    /// AP SDF fit; --plot draws the stabilogram and the SDF.
+    #[command(after_help = crate::commands::analyze::EXAMPLES)]
     Analyze(crate::commands::analyze::AnalyzeArgs),
     /// List the built-in scenarios (`simulate --scenario NAME`).
     Scenarios,

@@ -155,3 +155,207 @@ fn analyze_bad_input_exits_2_naming_file_line_field() {
     let out = Command::new(bin()).arg("analyze").arg(&f).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+fn c3d_fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../posture-io/tests/fixtures/c3d")
+        .join(name)
+}
+
+fn run(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(bin())
+        .arg("analyze")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn analyze_c3d_detected_with_plates_and_errors() {
+    let two = c3d_fixture("bds_two_plates_type4.c3d");
+    // Detected by the extension, and by the content under another name.
+    let d = tmpdir("c3d");
+    let dat = d.join("trial.dat");
+    std::fs::copy(&two, &dat).unwrap();
+    for (file, plate) in [(&two, "2"), (&dat, "2"), (&two, "1")] {
+        let out = run(&[
+            file.as_os_str(),
+            "--plate".as_ref(),
+            plate.as_ref(),
+            "--json".as_ref(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["trials"][0]["n"], 3000);
+        assert_eq!(v["trials"][0]["rate_hz"], 100.0);
+    }
+    // The two plates are two different trials.
+    let rms = |plate: &str| {
+        let out = run(&[
+            two.as_os_str(),
+            "--plate".as_ref(),
+            plate.as_ref(),
+            "--json".as_ref(),
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["trials"][0]["ap"]["rms_mm"].as_f64().unwrap()
+    };
+    assert!((rms("1") - rms("2")).abs() > 0.1);
+
+    // A plate out of range, plate 0, --plate on a file that is not C3D.
+    let out = run(&[two.as_os_str(), "--plate".as_ref(), "3".as_ref()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bds_two_plates_type4.c3d")
+            && err.contains("plate")
+            && err.contains("FORCE_PLATFORM:USED = 2"),
+        "{err}"
+    );
+    let out = run(&[two.as_os_str(), "--plate".as_ref(), "0".as_ref()]);
+    assert_eq!(out.status.code(), Some(2));
+    let txt = d.join("t.csv");
+    std::fs::write(&txt, "time,x,y\n0,1,2\n").unwrap();
+    let out = run(&[txt.as_os_str(), "--plate".as_ref(), "1".as_ref()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--plate"));
+
+    // A truncated C3D: exit 2, the file and the data section named, no output left behind.
+    let bytes = std::fs::read(c3d_fixture("bds00001_type2.c3d")).unwrap();
+    let cut = d.join("cut.c3d");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let csv = d.join("never.csv");
+    let figs = d.join("never-figs");
+    let out = run(&[
+        cut.as_os_str(),
+        "--csv".as_ref(),
+        csv.as_os_str(),
+        "--plot".as_ref(),
+        figs.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cut.c3d: data: truncated"), "{err}");
+    assert!(!csv.exists() && !figs.join("cut_stabilogram.svg").exists());
+}
+
+#[test]
+fn analyze_c3d_equals_its_bds_source() {
+    let Some(dir) = bds_dir() else {
+        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+        return;
+    };
+    let out = run(&[
+        dir.join("BDS00001.txt").as_os_str(),
+        c3d_fixture("bds00001_type2.c3d").as_os_str(),
+        "--json".as_ref(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (b, c) = (&v["trials"][0], &v["trials"][1]);
+    // posture-io's C3D_VS_BDS_REL_TOL (tests/c3d.rs): float32 channels, 6 printed decimals.
+    for (group, key) in [
+        ("cop", "area_cm2"),
+        ("cop", "mean_speed_cm_s"),
+        ("ap", "rms_mm"),
+        ("ap", "mean_freq_hz"),
+        ("sdf_ap", "critical_time_s"),
+    ] {
+        let (x, y) = (
+            c[group][key].as_f64().unwrap(),
+            b[group][key].as_f64().unwrap(),
+        );
+        assert!((x - y).abs() / y.abs() < 1e-5, "{group}.{key}: {x} vs {y}");
+    }
+}
+
+#[test]
+fn analyze_plot_writes_two_svgs_per_trial() {
+    let d = tmpdir("plot");
+    let figs = d.join("figs");
+    let one = c3d_fixture("bds00001_type2.c3d");
+    let two = c3d_fixture("bds_two_plates_type4.c3d");
+    let out = run(&[
+        one.as_os_str(),
+        two.as_os_str(),
+        "--plate".as_ref(),
+        "1".as_ref(),
+        "--plot".as_ref(),
+        figs.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&figs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "bds00001_type2_sdf.svg",
+            "bds00001_type2_stabilogram.svg",
+            "bds_two_plates_type4_sdf.svg",
+            "bds_two_plates_type4_stabilogram.svg"
+        ]
+    );
+    for n in &names {
+        let svg = std::fs::read_to_string(figs.join(n)).unwrap();
+        let doc = roxmltree::Document::parse(&svg).expect("valid SVG");
+        assert_eq!(doc.root_element().tag_name().name(), "svg");
+        let text: String = doc
+            .descendants()
+            .filter(|c| c.is_text())
+            .filter_map(|c| c.text())
+            .collect();
+        let polylines = doc
+            .descendants()
+            .filter(|e| e.tag_name().name() == "polyline")
+            .count();
+        assert!(polylines > 10, "{n}: {polylines} polylines");
+        if n.ends_with("_stabilogram.svg") {
+            for want in [
+                "Stabilogram",
+                "AP COP (mm)",
+                "ML COP (mm)",
+                "95% prediction ellipse",
+            ] {
+                assert!(text.contains(want), "{n}: no {want:?}");
+            }
+        } else {
+            for want in [
+                "stabilogram diffusion function",
+                "mean squared COP displacement",
+            ] {
+                assert!(text.contains(want), "{n}: no {want:?}");
+            }
+        }
+    }
+
+    // Two recordings with one stem would write the same figures: refused before anything.
+    let other = d.join("x");
+    std::fs::create_dir_all(&other).unwrap();
+    let copy = other.join("bds00001_type2.c3d");
+    std::fs::copy(&one, &copy).unwrap();
+    let figs2 = d.join("figs2");
+    let out = run(&[
+        one.as_os_str(),
+        copy.as_os_str(),
+        "--plot".as_ref(),
+        figs2.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--plot"));
+    assert!(!figs2.join("bds00001_type2_sdf.svg").exists());
+}

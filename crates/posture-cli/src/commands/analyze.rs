@@ -7,12 +7,20 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use posture_io::forceplate::{
-    analyze_recording, read_bds, read_table, CopColumns, Delimiter, LengthUnit, RateSource,
-    TableOptions, TrialAnalysis,
+    analyze_recording, detect_format, read_bds, read_c3d, read_table, CopColumns, CopRecording,
+    Delimiter, FileFormat, LengthUnit, RateSource, TableOptions, TrialAnalysis,
 };
 
 use crate::InputError;
 use posture_io::AtomicFile;
+
+/// Examples of `analyze --help`.
+pub const EXAMPLES: &str = "Examples:
+  posture-cli analyze data/bds/BDS00001.txt --json
+  posture-cli analyze data/bds/BDS0000[1-3].txt --plot figs     # figs/BDS00001_stabilogram.svg, figs/BDS00001_sdf.svg, ...
+  posture-cli analyze trial.csv --cop-ap copx --cop-ml copy --units cm --rate 100
+  posture-cli analyze trial.c3d                                  # force platform 1 (type 2 or 4), AP = plate x
+  posture-cli analyze walkway.c3d --plate 2 --csv summary.csv";
 
 /// File format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -23,6 +31,8 @@ pub enum Format {
     Csv,
     /// Tab-separated with a header line.
     Tsv,
+    /// C3D force platform (type 2 or 4, see --plate): AP = the plate's x axis.
+    C3d,
 }
 
 /// Unit of COP columns.
@@ -42,8 +52,8 @@ pub struct AnalyzeArgs {
     /// Force-plate recordings.
     #[arg(value_name = "FILE", required = true)]
     pub files: Vec<PathBuf>,
-    /// File format (default: bds for a file whose first line is the BDS header, else csv for
-    /// `.csv` files and tsv otherwise).
+    /// File format (default: c3d for `.c3d` files or a C3D header, bds for a file whose first
+    /// line is the BDS header, else csv for `.csv` files and tsv otherwise).
     #[arg(long, value_enum)]
     pub format: Option<Format>,
     /// AP COP column (csv/tsv).
@@ -95,27 +105,22 @@ pub struct AnalyzeArgs {
     /// Also write one CSV row per trial to this file.
     #[arg(long, value_name = "OUT")]
     pub csv: Option<PathBuf>,
+    /// Force platform of C3D files, 1-based (default 1; the file's FORCE_PLATFORM:USED is the
+    /// largest).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub plate: Option<u16>,
+    /// Draw per trial DIR/STEM_stabilogram.svg (AP and ML COP against time, the ML-AP plane
+    /// with the 95% prediction ellipse) and DIR/STEM_sdf.svg (the AP SDF with its fit).
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }
 
 fn detect(path: &std::path::Path) -> Format {
-    let first = std::fs::read_to_string(path)
-        .ok()
-        .and_then(|t| t.lines().next().map(str::to_string))
-        .unwrap_or_default();
-    let fields: Vec<&str> = first
-        .trim_end_matches('\r')
-        .split('\t')
-        .map(str::trim)
-        .collect();
-    if fields == posture_io::forceplate::BDS_HEADER {
-        Format::Bds
-    } else if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-    {
-        Format::Csv
-    } else {
-        Format::Tsv
+    match detect_format(path) {
+        FileFormat::Bds => Format::Bds,
+        FileFormat::Csv => Format::Csv,
+        FileFormat::Tsv => Format::Tsv,
+        FileFormat::C3d => Format::C3d,
     }
 }
 
@@ -157,20 +162,66 @@ fn table_options(a: &AnalyzeArgs, delimiter: Delimiter) -> anyhow::Result<TableO
 
 /// Run `analyze`.
 pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
+    let mut outputs: Vec<(&str, PathBuf)> = Vec::new();
     if let Some(out) = &a.csv {
         posture_io::check_output_file("--csv", out)?;
-        let inputs: Vec<(&str, PathBuf)> = a.files.iter().map(|f| ("FILE", f.clone())).collect();
-        crate::outputs::distinct(&inputs, &[("--csv", out.clone())])?;
+        outputs.push(("--csv", out.clone()));
     }
-    let mut trials: Vec<TrialAnalysis> = Vec::with_capacity(a.files.len());
-    for f in &a.files {
-        let rec = match a.format.unwrap_or_else(|| detect(f)) {
+    if let Some(dir) = &a.plot {
+        posture_io::check_output_dir("--plot", dir)?;
+        outputs.push(("--plot", dir.clone()));
+        for f in &a.files {
+            for name in posture_io::figures::recording::figure_names(f) {
+                outputs.push(("--plot", dir.join(name)));
+            }
+        }
+    }
+    if !outputs.is_empty() {
+        let inputs: Vec<(&str, PathBuf)> = a.files.iter().map(|f| ("FILE", f.clone())).collect();
+        crate::outputs::distinct(&inputs, &outputs)?;
+    }
+    let formats: Vec<Format> = a
+        .files
+        .iter()
+        .map(|f| a.format.unwrap_or_else(|| detect(f)))
+        .collect();
+    if let Some(p) = a.plate {
+        if let Some((f, _)) = a
+            .files
+            .iter()
+            .zip(&formats)
+            .find(|(_, &fmt)| fmt != Format::C3d)
+        {
+            return Err(InputError(format!(
+                "--plate {p} selects a force platform of C3D files; {} is not one (give --format c3d \
+                 if it is)",
+                f.display()
+            ))
+            .into());
+        }
+    }
+    let mut recordings: Vec<(CopRecording, TrialAnalysis)> = Vec::with_capacity(a.files.len());
+    for (f, fmt) in a.files.iter().zip(&formats) {
+        let rec = match fmt {
             Format::Bds => read_bds(f)?,
             Format::Csv => read_table(f, &table_options(a, Delimiter::Comma)?)?,
             Format::Tsv => read_table(f, &table_options(a, Delimiter::Tab)?)?,
+            Format::C3d => read_c3d(f, usize::from(a.plate.unwrap_or(1)))?,
         };
-        trials.push(analyze_recording(&rec)?);
+        let t = analyze_recording(&rec)?;
+        recordings.push((rec, t));
     }
+    // Every figure rendered and written under a temporary name before any output is renamed
+    // into place.
+    let staged = match &a.plot {
+        Some(dir) => Some(posture_io::figures::recording::stage_recording_figures(
+            "--plot",
+            dir,
+            &recordings,
+        )?),
+        None => None,
+    };
+    let trials: Vec<TrialAnalysis> = recordings.into_iter().map(|(_, t)| t).collect();
     if let Some(out) = &a.csv {
         let mut file = AtomicFile::create(out)?;
         let w = file.writer();
@@ -199,6 +250,9 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         }
         file.commit()
             .with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    if let Some(staged) = staged {
+        staged.commit()?;
     }
     if a.json {
         crate::outln!(
