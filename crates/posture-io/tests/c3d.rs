@@ -255,6 +255,13 @@ fn bad_files_name_file_and_field() {
     // ... which plate 1, of type 2, does not need.
     assert!(parse_c3d(&no_cal, Path::new("x.c3d"), 1).is_ok());
 
+    // Parameters that claim more channels than the header's frames hold.
+    let mut more = bytes.clone();
+    more[4..6].copy_from_slice(&5_u16.to_le_bytes());
+    let (field, message) = c3d_error(&more, 1);
+    assert_eq!(field, "ANALOG:USED");
+    assert!(message.contains("7 channels"), "{message}");
+
     // Moments in a unit that is not one.
     let volts = rename(&bytes, b"Nmm", b"Vmm");
     let (field, message) = c3d_error(&volts, 1);

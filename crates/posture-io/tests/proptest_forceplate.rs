@@ -1,5 +1,6 @@
-//! Property tests of the force-plate readers (`parse_bds`, `parse_table`, and the analysis
-//! of what they return): on any text they never panic; what they refuse is bad input.
+//! Property tests of the force-plate readers (`parse_bds`, `parse_table`, `parse_c3d`, and the
+//! analysis of what they return): on any text, or any edit of a C3D file's header and
+//! parameters and any cut of it, they never panic; what they refuse is bad input.
 //!
 //! `PROPTEST_CASES=100000 cargo test --release -p posture-io --test proptest_forceplate` for
 //! a long run.
@@ -10,8 +11,8 @@ mod support;
 use std::path::Path;
 
 use posture_io::forceplate::{
-    analyze_recording, parse_bds, parse_table, CopColumns, CopRecording, Delimiter, LengthUnit,
-    RateSource, TableOptions, BDS_HEADER,
+    analyze_recording, parse_bds, parse_c3d, parse_table, CopColumns, CopRecording, Delimiter,
+    LengthUnit, RateSource, TableOptions, BDS_HEADER,
 };
 use proptest::prelude::*;
 
@@ -81,8 +82,29 @@ fn check_all(text: &str) {
     );
 }
 
+/// A C3D fixture (two plates, types 2 and 4) and the length of its header and parameter
+/// sections (four 512-byte blocks, data from block 5), where edits reach c3dio's parser and ours.
+const C3D: &[u8] = include_bytes!("fixtures/c3d/bds_two_plates_type4.c3d");
+const C3D_HEAD: usize = 4 * 512;
+
 proptest! {
     #![proptest_config(support::config())]
+
+    #[test]
+    fn edited_or_cut_c3d_files_never_panic(
+        edits in support::edits(10),
+        cut in 0.0..1.0f64,
+        keep_all in any::<bool>(),
+    ) {
+        let mut bytes = support::apply(&C3D[..C3D_HEAD], &edits);
+        bytes.extend_from_slice(&C3D[C3D_HEAD..]);
+        if !keep_all {
+            bytes.truncate((cut * bytes.len() as f64) as usize);
+        }
+        for plate in [1, 2] {
+            analyze(parse_c3d(&bytes, Path::new("t.c3d"), plate), "an edited C3D file");
+        }
+    }
 
     #[test]
     fn arbitrary_text_never_panics(text in any::<String>()) {
@@ -118,4 +140,5 @@ fn the_generators_reach_the_readers() {
     assert!(parse_bds(&bds_text(200), Path::new("t.txt")).is_ok());
     assert!(parse_table(&csv_text(200), Path::new("t.csv"), &cop_options()).is_ok());
     assert!(parse_table(&bds_text(200), Path::new("t.tsv"), &forces_options()).is_ok());
+    assert!(parse_c3d(C3D, Path::new("t.c3d"), 2).is_ok());
 }

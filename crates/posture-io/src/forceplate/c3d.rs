@@ -159,6 +159,7 @@ pub fn parse_c3d(bytes: &[u8], source: &Path, plate: usize) -> Result<CopRecordi
     }
     let err = |field: &str, message: String| c3d_err(source, field, message);
     let sections = sections(bytes, source)?;
+    consistent_sizes(bytes, &sections, source)?;
     let mut copy = bytes.to_vec();
     let Some(at) = find_group(bytes, &sections, FP) else {
         return Err(err(
@@ -475,6 +476,16 @@ struct Sections {
     big_endian: bool,
 }
 
+impl Sections {
+    fn u16(&self, word: [u8; 2]) -> u16 {
+        if self.big_endian {
+            u16::from_be_bytes(word)
+        } else {
+            u16::from_le_bytes(word)
+        }
+    }
+}
+
 fn sections(bytes: &[u8], source: &Path) -> Result<Sections> {
     let err = |field: &str, message: String| c3d_err(source, field, message);
     if bytes.len() < BLOCK {
@@ -533,6 +544,7 @@ fn sections(bytes: &[u8], source: &Path) -> Result<Sections> {
     } else {
         u16::from_le_bytes(word)
     } as usize;
+    // (A DEC file's integers are little-endian, as Intel's.)
     if d <= p {
         return Err(err(
             "header",
@@ -559,39 +571,120 @@ fn sections(bytes: &[u8], source: &Path) -> Result<Sections> {
     })
 }
 
-/// Byte offset of the name of parameter group `name` (any case), following the records of the
-/// parameter section: each starts with the name's length (`i8`, negative when locked), the
-/// group id (`i8`, negative for a group), the name, and the `u16` offset of the next record
-/// from that offset's own position (0 ends the section).
-fn find_group(bytes: &[u8], s: &Sections, name: &str) -> Option<usize> {
+/// One record of the parameter section: a group (`id < 0`) or a parameter of group `-id`.
+struct Record {
+    /// Group id, negative for a group.
+    id: i8,
+    /// Byte offset of the name.
+    name_at: usize,
+    /// Length of the name.
+    name_len: usize,
+    /// Byte offset just after the next-record offset (a parameter's type byte).
+    body_at: usize,
+}
+
+/// The records of the parameter section, following their links: each starts with the name's
+/// length (`i8`, negative when locked), the group id (`i8`, negative for a group), the name,
+/// and the `u16` offset of the next record from that offset's own position (0, or a zero
+/// length or id, ends the section). Stops at the first record that leaves the section.
+fn records(bytes: &[u8], s: &Sections) -> Vec<Record> {
     let end = ((s.data_block - 1) * BLOCK).min(bytes.len());
     let mut i = (s.parameter_block - 1) * BLOCK + 4;
+    let mut out = Vec::new();
     while i + 2 <= end {
         let len = (bytes[i] as i8).unsigned_abs() as usize;
         let id = bytes[i + 1] as i8;
-        if len == 0 || id == 0 {
-            return None;
+        let off_at = i + 2 + len;
+        if len == 0 || id == 0 || off_at + 2 > end {
+            break;
         }
-        let name_at = i + 2;
-        let off_at = name_at + len;
-        if off_at + 2 > end {
-            return None;
-        }
-        if id < 0 && bytes[name_at..off_at].eq_ignore_ascii_case(name.as_bytes()) {
-            return Some(name_at);
-        }
-        let word = [bytes[off_at], bytes[off_at + 1]];
-        let off = if s.big_endian {
-            u16::from_be_bytes(word)
-        } else {
-            u16::from_le_bytes(word)
-        } as usize;
+        out.push(Record {
+            id,
+            name_at: i + 2,
+            name_len: len,
+            body_at: off_at + 2,
+        });
+        let off = s.u16([bytes[off_at], bytes[off_at + 1]]) as usize;
         if off == 0 {
-            return None;
+            break;
         }
         i = off_at + off;
     }
-    None
+    out
+}
+
+fn named(bytes: &[u8], r: &Record, name: &str) -> bool {
+    bytes[r.name_at..r.name_at + r.name_len].eq_ignore_ascii_case(name.as_bytes())
+}
+
+/// The header's counts of points and of analog samples per frame agree with `POINT:USED` and
+/// `ANALOG:USED`, and a frame holds data: c3dio sizes its arrays from the parameters before it
+/// compares them with the header, so a file whose parameters claim far more channels than its
+/// frames hold would make it allocate without bound.
+fn consistent_sizes(bytes: &[u8], s: &Sections, source: &Path) -> Result<()> {
+    let word = |i: usize| s.u16([bytes[i], bytes[i + 1]]) as i64;
+    let (points, analog_per_frame, per_channel) = (word(2), word(4), word(18));
+    if points == 0 && analog_per_frame == 0 {
+        return Err(c3d_err(
+            source,
+            "header",
+            "no points and no analog samples per frame: the file holds no data",
+        ));
+    }
+    if let Some(used) = int_parameter(bytes, s, "POINT", "USED") {
+        if used != points {
+            return Err(c3d_err(
+                source,
+                "POINT:USED",
+                format!("{used} points, where the header has {points}"),
+            ));
+        }
+    }
+    if let Some(used) = int_parameter(bytes, s, "ANALOG", "USED") {
+        if used != 0 && used * per_channel != analog_per_frame {
+            return Err(c3d_err(
+                source,
+                "ANALOG:USED",
+                format!(
+                    "{used} channels of {per_channel} samples per frame, where the header has \
+                     {analog_per_frame} analog samples per frame"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Byte offset of the name of parameter group `name` (any case).
+fn find_group(bytes: &[u8], s: &Sections, name: &str) -> Option<usize> {
+    records(bytes, s)
+        .into_iter()
+        .find(|r| r.id < 0 && named(bytes, r, name))
+        .map(|r| r.name_at)
+}
+
+/// The first value of the integer (or byte) parameter `group:name`, if the file has it.
+fn int_parameter(bytes: &[u8], s: &Sections, group: &str, name: &str) -> Option<i64> {
+    let recs = records(bytes, s);
+    let gid = recs
+        .iter()
+        .find(|r| r.id < 0 && named(bytes, r, group))?
+        .id
+        .unsigned_abs();
+    let p = recs
+        .iter()
+        .find(|r| r.id > 0 && r.id.unsigned_abs() == gid && named(bytes, r, name))?;
+    let kind = *bytes.get(p.body_at)? as i8;
+    let dims = *bytes.get(p.body_at + 1)? as usize;
+    let data = p.body_at + 2 + dims;
+    match kind {
+        1 => bytes.get(data).map(|&b| i64::from(b)),
+        2 => {
+            let w = bytes.get(data..data + 2)?;
+            Some(i64::from(s.u16([w[0], w[1]]) as i16))
+        }
+        _ => None,
+    }
 }
 
 /// The numbers of a parameter (integer, byte or float data), finite.
