@@ -6,13 +6,16 @@ use std::path::PathBuf;
 
 use numpy::{AllowTypeChange, PyArrayLike1};
 use posture_io::forceplate::{
-    analyze_recording, read_bds, read_table, CopColumns, CopRecording, Delimiter, ForcePlateError,
-    LengthUnit, RateSource, TableOptions,
+    analyze_recording, detect_format, read_bds, read_c3d, read_table, CopColumns, CopRecording,
+    Delimiter, FileFormat, ForcePlateError, LengthUnit, RateSource, TableOptions,
 };
 use pyo3::prelude::*;
 
 use crate::convert::{series, to_py};
 use crate::errors::invalid;
+
+/// Largest `plate`: C3D's FORCE_PLATFORM:USED is a 16-bit signed integer.
+const MAX_PLATE: i64 = i16::MAX as i64;
 
 fn io_err(e: ForcePlateError) -> PyErr {
     // Every force-plate error is bad input (ForcePlateError::is_bad_input).
@@ -23,12 +26,15 @@ fn io_err(e: ForcePlateError) -> PyErr {
 /// Posturography of one force-plate recording.
 ///
 /// Args:
-///     source: a file path (BDS text, CSV or TSV), or the antero-posterior COP in m (1-D
-///         array) with ``ml`` and ``rate``.
+///     source: a file path (BDS text, CSV, TSV or C3D), or the antero-posterior COP in m
+///         (1-D array) with ``ml`` and ``rate``.
 ///     ml: medio-lateral COP, m (arrays only).
 ///     rate: sampling rate, Hz (required for arrays; for files instead of a time column).
-///     format: ``"bds"``, ``"csv"`` or ``"tsv"``; default: bds if the first line is the BDS
-///         header, else csv for ``.csv`` and tsv otherwise.
+///     format: ``"bds"``, ``"csv"``, ``"tsv"`` or ``"c3d"``; default: c3d for ``.c3d`` or a
+///         C3D header, bds if the first line is the BDS header, else csv for ``.csv`` and tsv
+///         otherwise.
+///     plate: the force platform of a C3D file, 1-based (default 1); types 2 and 4; AP is the
+///         plate's x axis.
 ///     cop_ap, cop_ml: COP column names (csv/tsv), in ``units`` (``"m"``, ``"cm"``, ``"mm"``).
 ///     forces, moments: 3 column names each (Fx, Fy, Fz in N; Mx, My, Mz in N m; plate x AP).
 ///     origin_offset: (dx, dy, dz) in m, with ``forces``.
@@ -42,10 +48,13 @@ fn io_err(e: ForcePlateError) -> PyErr {
 ///
 /// Raises:
 ///     ValueError: an unreadable file, a wrong header or column, a bad number (the message
-///         names the file, line and field), a non-constant rate, too few samples.
+///         names the file, line and field), a non-constant rate, too few samples; for C3D a
+///         truncated file, a missing FORCE_PLATFORM group or parameter, a plate out of range
+///         (the message names the file and the field).
 #[pyfunction]
 #[pyo3(signature = (source, *, ml=None, rate=None, format=None, cop_ap=None, cop_ml=None,
-                    forces=None, moments=None, origin_offset=None, units="mm", time=None))]
+                    forces=None, moments=None, origin_offset=None, units="mm", time=None,
+                    plate=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn analyze<'py>(
     py: Python<'py>,
@@ -60,39 +69,53 @@ pub fn analyze<'py>(
     origin_offset: Option<[f64; 3]>,
     units: &str,
     time: Option<String>,
+    plate: Option<i64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rec = if let Ok(path) = source.extract::<PathBuf>() {
         let fmt = match format {
             Some(f) => f.to_string(),
-            None => {
-                let first = std::fs::read_to_string(&path)
-                    .ok()
-                    .and_then(|t| t.lines().next().map(str::to_string))
-                    .unwrap_or_default();
-                let f: Vec<&str> = first
-                    .trim_end_matches('\r')
-                    .split('\t')
-                    .map(str::trim)
-                    .collect();
-                if f == posture_io::forceplate::BDS_HEADER {
-                    "bds".into()
-                } else if path
-                    .extension()
-                    .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-                {
-                    "csv".into()
-                } else {
-                    "tsv".into()
-                }
+            None => match detect_format(&path) {
+                FileFormat::Bds => "bds",
+                FileFormat::Csv => "csv",
+                FileFormat::Tsv => "tsv",
+                FileFormat::C3d => "c3d",
             }
+            .into(),
         };
+        if plate.is_some() && fmt != "c3d" {
+            return Err(invalid(
+                "plate",
+                plate.unwrap_or(0),
+                "a force platform of a C3D file; this file is not one (format=\"c3d\" if it is)",
+            ));
+        }
         let delimiter = match fmt.as_str() {
-            "bds" => None,
+            "bds" | "c3d" => None,
             "csv" => Some(Delimiter::Comma),
             "tsv" => Some(Delimiter::Tab),
-            other => return Err(invalid("format", other, "one of \"bds\", \"csv\", \"tsv\"")),
+            other => {
+                return Err(invalid(
+                    "format",
+                    other,
+                    "one of \"bds\", \"csv\", \"tsv\", \"c3d\"",
+                ))
+            }
         };
         match delimiter {
+            None if fmt == "c3d" => {
+                let plate = match plate.unwrap_or(1) {
+                    p @ 1..=MAX_PLATE => p as usize,
+                    p => {
+                        return Err(invalid(
+                            "plate",
+                            p,
+                            "a force platform number, 1-based (at most 32767, C3D's largest)",
+                        ))
+                    }
+                };
+                py.allow_threads(|| read_c3d(&path, plate))
+                    .map_err(io_err)?
+            }
             None => read_bds(&path).map_err(io_err)?,
             Some(delimiter) => {
                 let units = match units {

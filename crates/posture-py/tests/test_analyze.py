@@ -68,3 +68,31 @@ def test_analyze_bad_input(tmp_path):
         posture.analyze([0.0, 0.1, 0.2], ml=[0.0, 0.0, 0.1])
     with pytest.raises(ValueError):
         posture.analyze([0.0], ml=[0.0], rate=100.0)
+
+
+C3D_FIXTURES = REPO_ROOT / "crates/posture-io/tests/fixtures/c3d"
+
+
+def test_analyze_c3d_force_platforms(tmp_path):
+    # Written from BDS trials by scripts/make_c3d_fixtures.py (type 2; type 2 + type 4).
+    one = posture.analyze(C3D_FIXTURES / "bds00001_type2.c3d")
+    assert one["n"] == 6000 and one["rate_hz"] == pytest.approx(100.0)
+    if BDS is not None:
+        bds = posture.analyze(BDS / "BDS00001.txt")
+        # posture-io's C3D_VS_BDS_REL_TOL: float32 channels and 6 printed decimals.
+        assert one["cop"] == pytest.approx(bds["cop"], rel=1e-5)
+        assert one["ap"] == pytest.approx(bds["ap"], rel=1e-5)
+        assert one["sdf_ap"] == pytest.approx(bds["sdf_ap"], rel=1e-5)
+    two = C3D_FIXTURES / "bds_two_plates_type4.c3d"
+    p1 = posture.analyze(str(two), plate=1)
+    p2 = posture.analyze(two, plate=2, format="c3d")
+    assert p1["n"] == p2["n"] == 3000
+    assert p1["ap"]["rms_mm"] != pytest.approx(p2["ap"]["rms_mm"], rel=1e-3)
+    with pytest.raises(ValueError, match=r"bds_two_plates_type4\.c3d: plate: .*FORCE_PLATFORM:USED = 2"):
+        posture.analyze(two, plate=3)
+    with pytest.raises(ValueError, match="plate"):
+        posture.analyze(two, plate=0)
+    cut = tmp_path / "cut.c3d"
+    cut.write_bytes((C3D_FIXTURES / "bds00001_type2.c3d").read_bytes()[:40000])
+    with pytest.raises(ValueError, match=r"cut\.c3d: data: truncated"):
+        posture.analyze(cut)

@@ -380,10 +380,12 @@ def analyze(
     origin_offset: Sequence[float] | None = None,
     units: str = "mm",
     time: str | None = None,
+    plate: int | None = None,
 ) -> dict[str, Any]:
-    """Posturography of a force-plate file or of AP/ML COP arrays (m): ``file``, ``n``,
-    ``rate_hz``, ``cop`` (``area_cm2``, ``mean_speed_cm_s``, ``mean_freq_hz``), ``ap``
-    (``rms_mm``, ``range_mm``, ``mean_speed_mm_s``, ``mean_freq_hz``), ``sdf_ap``."""
+    """Posturography of a force-plate file (BDS, CSV, TSV, C3D force platform ``plate`` of
+    type 2 or 4) or of AP/ML COP arrays (m): ``file``, ``n``, ``rate_hz``, ``cop``
+    (``area_cm2``, ``mean_speed_cm_s``, ``mean_freq_hz``), ``ap`` (``rms_mm``, ``range_mm``,
+    ``mean_speed_mm_s``, ``mean_freq_hz``), ``sdf_ap``."""
 
 def sdf(cop_m: _ArrayLike, dt: float, max_lag: float = 10.0) -> tuple[_F64, _F64]:
     """Stabilogram diffusion function: ``(lags_s, msd_mm2)``."""
