@@ -12,9 +12,10 @@
 //!   JSON messages whose JSON Schemas are derived from the message types
 //!   ([`mcap::schema`], `schemars`). Log time is the simulated time in ns.
 //! - [`figures`]: the first paper's figures as SVG from a [`RunFile`] (COP in mm, angles in
-//!   deg, torques in N m, the stabilogram diffusion function in mm² against s).
+//!   deg, torques in N m, the stabilogram diffusion function in mm² against s), and a
+//!   recording's stabilogram and SDF ([`figures::recording`]).
 //! - [`forceplate`]: force-plate recordings (BDS text, generic CSV/TSV with COP or force and
-//!   moment columns) and their posturography metrics.
+//!   moment columns, C3D force platforms of types 2 and 4) and their posturography metrics.
 //! - [`csv`]: a run streamed as CSV, one row per step ([`CsvRecorder`], columns in
 //!   [`CSV_HEADER`]).
 //! - [`atomic`]: output files that are complete or absent (temporary name, renamed when

@@ -105,7 +105,7 @@ pub fn stage_recording_figures(
         if figures[..i].iter().any(|(m, _)| m == n) {
             return Err(IoError::output(
                 name,
-                &dir.join(n),
+                dir.join(n),
                 "two recordings with the same file stem would write it",
             ));
         }

@@ -91,7 +91,7 @@ pub fn is_c3d(path: &Path) -> bool {
     let Ok(f) = std::fs::File::open(path) else {
         return false;
     };
-    if f.take(64 * BLOCK as u64).read_to_end(&mut head).is_err() {
+    if f.take(256 * BLOCK as u64).read_to_end(&mut head).is_err() {
         return false;
     }
     looks_like_c3d(&head)
@@ -168,12 +168,9 @@ pub fn parse_c3d(bytes: &[u8], source: &Path, plate: usize) -> Result<CopRecordi
         ));
     };
     copy[at..at + RAW_GROUP.len()].copy_from_slice(RAW_GROUP.as_bytes());
-    let c3d = match std::panic::catch_unwind(|| C3d::from_bytes(&copy)) {
+    let c3d = match std::panic::catch_unwind(|| C3d::from_bytes(&copy).map_err(|e| describe(&e))) {
         Ok(Ok(c)) => c,
-        Ok(Err(e)) => {
-            let (field, message) = describe(&e);
-            return Err(err(&field, message));
-        }
+        Ok(Err((field, message))) => return Err(err(&field, message)),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
