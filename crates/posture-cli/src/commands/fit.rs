@@ -34,7 +34,7 @@ published COP is filtered so). Nelder-Mead within the bounds; deterministic for 
 /// The fit's own flags.
 #[derive(Debug, Clone, Args)]
 pub struct FitFlags {
-    /// Force-plate recordings (BDS text, CSV or TSV) of one subject and condition.
+    /// Force-plate recordings (BDS text, CSV, TSV or C3D) of one subject and condition.
     #[arg(value_name = "FILE", required = true)]
     pub files: Vec<PathBuf>,
     /// Parameters to fit, comma separated: q, delay (each way, s), noise, noise_tau (torque
@@ -81,6 +81,9 @@ pub struct FitFlags {
     /// Sampling rate of csv/tsv recordings, Hz (instead of a time column).
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
+    /// Force platform of a C3D file (1 = the first).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+    pub plate: u16,
 }
 
 /// Arguments of `fit`: the scenario flags of `simulate` (the base scenario) and the fit's.
@@ -169,6 +172,7 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
         Format::Bds => read_bds(path)?,
         Format::Csv => read_table(path, &table(Delimiter::Comma)?)?,
         Format::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
+        Format::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
     };
     Ok(RecordedTrial {
         name: path.display().to_string(),
