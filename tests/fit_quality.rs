@@ -35,9 +35,12 @@ fn bds_dir() -> Option<PathBuf> {
         return Some(PathBuf::from(d));
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    [root.join("../shared/data/bds"), root.join("shared/data/bds")]
-        .into_iter()
-        .find(|d| d.join("BDSinfoCOP-subset.tsv").is_file())
+    [
+        root.join("../shared/data/bds"),
+        root.join("shared/data/bds"),
+    ]
+    .into_iter()
+    .find(|d| d.join("BDSinfoCOP-subset.tsv").is_file())
 }
 
 /// (recorded, simulated) feature statistics, or None without the data.
@@ -79,8 +82,14 @@ fn the_default_meets_the_issue_fit_quality_bar() {
     let (rms, speed, tc) = ratios(&rec, &sim);
     println!("simulated / recorded: RMS {rms:.3}, mean speed {speed:.3}, critical time {tc:.3}");
     assert!((rms - 1.0).abs() <= ISSUE_RMS_SPEED_REL, "RMS ratio {rms}");
-    assert!((speed - 1.0).abs() <= ISSUE_RMS_SPEED_REL, "speed ratio {speed}");
-    assert!((tc - 1.0).abs() <= ISSUE_CRITICAL_TIME_REL, "critical time ratio {tc}");
+    assert!(
+        (speed - 1.0).abs() <= ISSUE_RMS_SPEED_REL,
+        "speed ratio {speed}"
+    );
+    assert!(
+        (tc - 1.0).abs() <= ISSUE_CRITICAL_TIME_REL,
+        "critical time ratio {tc}"
+    );
 }
 
 /// What the fitted default does reach: the RMS within a factor 1.5 (the trials' own RMS spans
@@ -98,5 +107,8 @@ fn the_fitted_default_sways_within_the_bounds_it_reaches() {
     let within = |r: f64, f: f64| r <= f && r >= 1.0 / f;
     assert!(within(rms, DEFAULT_RMS_FACTOR), "RMS ratio {rms}");
     assert!(within(speed, DEFAULT_SPEED_FACTOR), "speed ratio {speed}");
-    assert!(within(tc, DEFAULT_CRITICAL_TIME_FACTOR), "critical time ratio {tc}");
+    assert!(
+        within(tc, DEFAULT_CRITICAL_TIME_FACTOR),
+        "critical time ratio {tc}"
+    );
 }

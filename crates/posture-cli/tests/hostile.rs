@@ -492,7 +492,15 @@ fn a_fall_in_the_first_step_says_so() {
     // A run whose metrics cover more than one sample says nothing of the kind.
     let o = run_in(
         &d,
-        &["simulate", "--noise-input", "state", "--noise", "1", "--duration", "1"],
+        &[
+            "simulate",
+            "--noise-input",
+            "state",
+            "--noise",
+            "1",
+            "--duration",
+            "1",
+        ],
     );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("FELL") && !out.contains("first step"), "{out}");

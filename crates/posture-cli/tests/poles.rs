@@ -163,7 +163,14 @@ fn lqr_json_reproduces_its_poles_through_the_log_map() {
     same_set(&est, &poles(&j["estimator"]), EIG_TOL);
     assert_eq!(j["deadbeat"], 0);
     // Exact measurements: the filter is deadbeat, its four poles are counted, not listed.
-    let j = poles_json(&["--controller", "lqr", "--body", "winter", "--noise-input", "state"]);
+    let j = poles_json(&[
+        "--controller",
+        "lqr",
+        "--body",
+        "winter",
+        "--noise-input",
+        "state",
+    ]);
     assert_eq!(j["deadbeat"], 8);
     assert!(j["estimator"].as_array().unwrap().is_empty());
 }
@@ -215,5 +222,8 @@ fn torque_noise_is_refused_by_name() {
     let out = Command::new(bin()).args(["poles"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("noise.input = torque") && err.contains("state"), "{err}");
+    assert!(
+        err.contains("noise.input = torque") && err.contains("state"),
+        "{err}"
+    );
 }

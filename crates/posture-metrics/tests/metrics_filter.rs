@@ -68,7 +68,9 @@ fn white_noise_loses_the_power_above_the_cutoff() {
     use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-    let x: Vec<f64> = (0..100_000).map(|_| StandardNormal.sample(&mut rng)).collect();
+    let x: Vec<f64> = (0..100_000)
+        .map(|_| StandardNormal.sample(&mut rng))
+        .collect();
     let y = lowpass_zero_phase(&x, 100.0, 10.0).unwrap();
     // Variance of filtered unit white noise = mean of the power gain |H|⁴ (the amplitude gain
     // of forward-backward filtering is |H|²) over [0, fs/2], by quadrature of the closed
@@ -89,7 +91,9 @@ fn bad_input_names_the_parameter() {
     assert!(e.contains("cutoff") && e.contains("Nyquist"), "{e}");
     let e = lowpass_zero_phase(&x, 0.0, 10.0).unwrap_err().to_string();
     assert!(e.contains("rate"), "{e}");
-    let e = lowpass_zero_phase(&[1.0], 100.0, 10.0).unwrap_err().to_string();
+    let e = lowpass_zero_phase(&[1.0], 100.0, 10.0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("at least 2"), "{e}");
     let mut y = x.clone();
     y[3] = f64::NAN;

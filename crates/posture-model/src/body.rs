@@ -291,11 +291,7 @@ impl Body {
         };
         in_range("height", height_m, HEIGHT_RANGE_M, "m")?;
         in_range("mass", mass_kg, SUBJECT_MASS_RANGE_KG, "kg")?;
-        let name = format!(
-            "winter-scaled ({} m, {} kg)",
-            Num(height_m),
-            Num(mass_kg)
-        );
+        let name = format!("winter-scaled ({} m, {} kg)", Num(height_m), Num(mass_kg));
         let body = Self::winter_scaled(height_m, mass_kg, &name);
         body.validate()?;
         Ok(body)

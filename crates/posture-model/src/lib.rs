@@ -37,8 +37,8 @@ pub mod units;
 pub use activation::{Activation, DEFAULT_ACTIVATION_TAU_S};
 pub use body::{Body, Foot, JointLimits, Segment, PRESETS};
 pub use body::{
-    GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_NAME_CHARS, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
-    SUBJECT_MASS_RANGE_KG,
+    GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_NAME_CHARS, MIN_SEGMENT_LENGTH_M,
+    SEGMENT_MASS_RANGE_KG, SUBJECT_MASS_RANGE_KG,
 };
 pub use delay::{delay_steps, whole_steps, AugmentedSystem, DelayLine, DelaySteps};
 pub use delay::{MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS};

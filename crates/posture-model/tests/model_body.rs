@@ -361,8 +361,14 @@ fn a_scaled_body_scales_lengths_with_height_masses_with_mass_and_inertias_with_m
 #[test]
 fn a_scaled_body_out_of_range_names_the_parameter_and_range() {
     let e = Body::from_height_mass(5.0, 70.0).unwrap_err().to_string();
-    assert!(e.contains("height") && e.contains('5') && e.contains("[0.3, 3]"), "{e}");
+    assert!(
+        e.contains("height") && e.contains('5') && e.contains("[0.3, 3]"),
+        "{e}"
+    );
     let e = Body::from_height_mass(1.7, -3.0).unwrap_err().to_string();
-    assert!(e.contains("mass") && e.contains("-3") && e.contains("700"), "{e}");
+    assert!(
+        e.contains("mass") && e.contains("-3") && e.contains("700"),
+        "{e}"
+    );
     assert!(Body::from_height_mass(f64::NAN, 70.0).is_err());
 }

@@ -100,10 +100,17 @@ pub fn fit<'py>(
     let mut base = scenario.map(|s| s.inner.clone()).unwrap_or_default();
     match (height, mass) {
         (Some(h), Some(m)) => {
-            base.body = posture_model::Body::from_height_mass(h, m).map_err(crate::errors::model_err)?
+            base.body =
+                posture_model::Body::from_height_mass(h, m).map_err(crate::errors::model_err)?
         }
         (None, None) => {}
-        _ => return Err(invalid("height", "one of height and mass", "both height and mass, or neither")),
+        _ => {
+            return Err(invalid(
+                "height",
+                "one of height and mass",
+                "both height and mass, or neither",
+            ))
+        }
     }
     if let Some(t) = trials.first() {
         base.timing.dt_s = 1.0 / t.rate_hz;
@@ -135,6 +142,11 @@ pub fn fit<'py>(
     })?
     .map_err(sim_err)?;
     let dict = to_py(py, &report)?.downcast_into::<PyDict>()?;
-    dict.set_item("scenario", PyScenario { inner: report.scenario.clone() })?;
+    dict.set_item(
+        "scenario",
+        PyScenario {
+            inner: report.scenario.clone(),
+        },
+    )?;
     Ok(dict)
 }

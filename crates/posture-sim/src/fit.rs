@@ -425,9 +425,15 @@ impl FeatureStats {
             mean_freq_hz: col(&|x| x.mean_freq_hz),
             critical_time_s: opt(&|x| x.critical_time_s),
             critical_msd_mm2: opt(&|x| x.critical_msd_mm2),
-            sdf_mean_mm2: (0..g).map(|i| at(i).sum::<f64>() / f.len() as f64).collect(),
-            sdf_min_mm2: (0..g).map(|i| at(i).fold(f64::INFINITY, f64::min)).collect(),
-            sdf_max_mm2: (0..g).map(|i| at(i).fold(f64::NEG_INFINITY, f64::max)).collect(),
+            sdf_mean_mm2: (0..g)
+                .map(|i| at(i).sum::<f64>() / f.len() as f64)
+                .collect(),
+            sdf_min_mm2: (0..g)
+                .map(|i| at(i).fold(f64::INFINITY, f64::min))
+                .collect(),
+            sdf_max_mm2: (0..g)
+                .map(|i| at(i).fold(f64::NEG_INFINITY, f64::max))
+                .collect(),
         }
     }
 }
@@ -449,7 +455,11 @@ pub fn objective(
     rec: &FeatureStats,
     w: &ObjectiveWeights,
 ) -> (f64, ObjectiveTerms) {
-    let sq = |a: f64, b: f64| (a.max(f64::MIN_POSITIVE) / b.max(f64::MIN_POSITIVE)).ln().powi(2);
+    let sq = |a: f64, b: f64| {
+        (a.max(f64::MIN_POSITIVE) / b.max(f64::MIN_POSITIVE))
+            .ln()
+            .powi(2)
+    };
     let sdf = sim
         .sdf_mean_mm2
         .iter()
@@ -683,11 +693,7 @@ impl Search<'_> {
     /// The cost at `values`: cached, counted against the budget.
     fn evaluate(&self, values: &[f64]) -> std::result::Result<Evaluation, EndSearch> {
         let s = self.scenario(values);
-        let key: Vec<u64> = self
-            .params
-            .iter()
-            .map(|p| p.get(&s).to_bits())
-            .collect();
+        let key: Vec<u64> = self.params.iter().map(|p| p.get(&s).to_bits()).collect();
         {
             let mut st = self.state.lock().expect("fit state");
             if let Some(e) = st.cache.get(&key) {
@@ -761,7 +767,11 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
         ));
     }
     if settings.params.is_empty() {
-        return Err(SimError::invalid("params", "none", "at least one parameter"));
+        return Err(SimError::invalid(
+            "params",
+            "none",
+            "at least one parameter",
+        ));
     }
     if settings.params.contains(&FitParam::NoiseTau) && base.noise.input != NoiseInput::Torque {
         return Err(SimError::invalid(
@@ -770,7 +780,10 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
             "noise_tau only with torque noise (--noise-input torque): state noise is white",
         ));
     }
-    for w in [("rms weight", settings.weights.rms), ("speed weight", settings.weights.speed)] {
+    for w in [
+        ("rms weight", settings.weights.rms),
+        ("speed weight", settings.weights.speed),
+    ] {
         if !(w.1.is_finite() && w.1 >= 0.0) {
             return Err(SimError::invalid(w.0, w.1, "a finite number >= 0"));
         }
@@ -781,9 +794,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
             return Err(SimError::invalid(
                 "recording rate",
                 format!("{} Hz ({})", t.rate_hz, t.name),
-                format!(
-                    "the simulation's rate 1/dt = {rate} Hz (set the scenario's dt to 1/rate)"
-                ),
+                format!("the simulation's rate 1/dt = {rate} Hz (set the scenario's dt to 1/rate)"),
             ));
         }
     }
@@ -873,7 +884,11 @@ pub fn fit(
     for i in 0..u0.len() {
         let mut v = u0.clone();
         // Step towards the inside of the range from a point on a bound.
-        v[i] += if u0[i] > 0.0 { -INITIAL_STEP } else { INITIAL_STEP };
+        v[i] += if u0[i] > 0.0 {
+            -INITIAL_STEP
+        } else {
+            INITIAL_STEP
+        };
         simplex.push(v);
     }
     let solver = NelderMead::new(simplex.clone())
@@ -1023,8 +1038,16 @@ pub fn scenario_features(
         .collect::<Result<Vec<_>>>()?;
     let n = standing.len() as f64;
     let joints = JointSds {
-        ankle_sd_deg: standing.iter().map(|(r, _)| r.metrics.ankle.sd_deg).sum::<f64>() / n,
-        hip_sd_deg: standing.iter().map(|(r, _)| r.metrics.hip.sd_deg).sum::<f64>() / n,
+        ankle_sd_deg: standing
+            .iter()
+            .map(|(r, _)| r.metrics.ankle.sd_deg)
+            .sum::<f64>()
+            / n,
+        hip_sd_deg: standing
+            .iter()
+            .map(|(r, _)| r.metrics.hip.sd_deg)
+            .sum::<f64>()
+            / n,
     };
     Ok((FeatureStats::of(&features), joints, falls))
 }
@@ -1034,9 +1057,16 @@ pub fn scenario_features(
 ///
 /// # Errors
 /// As [`sway_features`], naming the trial.
-pub fn recorded_features(trials: &[RecordedTrial], lowpass_hz: Option<f64>) -> Result<FeatureStats> {
+pub fn recorded_features(
+    trials: &[RecordedTrial],
+    lowpass_hz: Option<f64>,
+) -> Result<FeatureStats> {
     if trials.is_empty() {
-        return Err(SimError::invalid("recordings", "none", "at least one recorded trial"));
+        return Err(SimError::invalid(
+            "recordings",
+            "none",
+            "at least one recorded trial",
+        ));
     }
     let f = trials
         .iter()

@@ -143,8 +143,16 @@ fn a_fit_to_simulated_recordings_recovers_the_noise_and_the_sway() {
     // The recordings are 4 seeds, the fit's 8 other seeds: the sway statistics differ by
     // their sampling error (tens of percent for 60 s records), so the parameters are
     // recovered to that, not exactly.
-    assert!((get("noise") / 0.002 - 1.0).abs() < 0.3, "noise {}", get("noise"));
-    assert!((get("noise_tau") / 3.0).ln().abs() < 0.7, "tau {}", get("noise_tau"));
+    assert!(
+        (get("noise") / 0.002 - 1.0).abs() < 0.3,
+        "noise {}",
+        get("noise")
+    );
+    assert!(
+        (get("noise_tau") / 3.0).ln().abs() < 0.7,
+        "tau {}",
+        get("noise_tau")
+    );
     assert!(r.objective < 0.05, "objective {}", r.objective);
     assert!(r.objective < 0.1 * r.start_objective);
     assert!((r.fitted.rms_mm.mean / r.recorded.rms_mm.mean - 1.0).abs() < 0.15);
@@ -220,7 +228,10 @@ fn bad_settings_name_the_parameter() {
     let mut t = trials.clone();
     t[0].rate_hz = 250.0;
     let e = run(&base, &t, FitSettings::default());
-    assert!(e.contains("rate") && e.contains("250") && e.contains("100"), "{e}");
+    assert!(
+        e.contains("rate") && e.contains("250") && e.contains("100"),
+        "{e}"
+    );
     let mut t = trials.clone();
     t[0].ap_m.truncate(500);
     let e = run(&base, &t, FitSettings::default());

@@ -11,7 +11,9 @@ use posture_io::forceplate::{
     read_bds, read_table, CopColumns, Delimiter, LengthUnit, RateSource, TableOptions,
 };
 use posture_io::AtomicFile;
-use posture_sim::fit::{fit, parse_params, FitParam, FitReport, FitSettings, MeanSd, RecordedTrial};
+use posture_sim::fit::{
+    fit, parse_params, FitParam, FitReport, FitSettings, MeanSd, RecordedTrial,
+};
 use posture_sim::Scenario;
 
 use super::analyze::{detect, Format, Units};
@@ -49,19 +51,34 @@ pub struct FitFlags {
     #[arg(long, value_name = "EVALS")]
     pub budget: Option<usize>,
     /// Subject height, m: the body is Winter's anthropometry scaled to --height and --mass.
-    #[arg(long, value_name = "M", requires = "mass", conflicts_with_all = ["body", "body_file"])]
+    #[arg(long, value_name = "M", requires = "mass", conflicts_with_all = ["body", "body_file"], allow_negative_numbers = true)]
     pub height: Option<f64>,
     /// Subject mass, kg (with --height).
-    #[arg(long, value_name = "KG", requires = "height")]
+    #[arg(
+        long,
+        value_name = "KG",
+        requires = "height",
+        allow_negative_numbers = true
+    )]
     pub mass: Option<f64>,
     /// Low-pass cutoff applied to recorded and simulated COP alike, Hz (0: none). Default 10.
-    #[arg(long, value_name = "HZ", default_value_t = posture_metrics::BDS_LOWPASS_HZ)]
+    #[arg(long, value_name = "HZ", default_value_t = posture_metrics::BDS_LOWPASS_HZ, allow_negative_numbers = true)]
     pub lowpass: f64,
     /// Weight of the RMS term of the distance.
-    #[arg(long, value_name = "W", default_value_t = 1.0)]
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub rms_weight: f64,
     /// Weight of the mean-speed term of the distance.
-    #[arg(long, value_name = "W", default_value_t = 1.0)]
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub speed_weight: f64,
     /// Write the fitted scenario (TOML, runs with `simulate --scenario FILE`).
     #[arg(short = 'o', long = "output", value_name = "FILE.toml")]
@@ -134,8 +151,14 @@ fn reject_single_run_flags(a: &SimulateArgs) -> anyhow::Result<()> {
     let bad = [
         (a.csv.is_some(), "--csv"),
         (a.out.is_some(), "--out"),
-        (a.duration.is_some(), "--duration (a fit runs as long as the longest recording)"),
-        (!a.perturb.is_empty(), "--perturb (quiet standing is fitted)"),
+        (
+            a.duration.is_some(),
+            "--duration (a fit runs as long as the longest recording)",
+        ),
+        (
+            !a.perturb.is_empty(),
+            "--perturb (quiet standing is fitted)",
+        ),
     ];
     if let Some((_, name)) = bad.iter().find(|(given, _)| *given) {
         return Err(InputError(format!("invalid {name} with fit")).into());
@@ -146,10 +169,9 @@ fn reject_single_run_flags(a: &SimulateArgs) -> anyhow::Result<()> {
 fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTrial> {
     let table = |delimiter| -> anyhow::Result<TableOptions> {
         let (Some(ap), Some(ml)) = (&f.cop_ap, &f.cop_ml) else {
-            return Err(InputError(
-                "csv/tsv input to fit needs --cop-ap COL --cop-ml COL".into(),
-            )
-            .into());
+            return Err(
+                InputError("csv/tsv input to fit needs --cop-ap COL --cop-ml COL".into()).into(),
+            );
         };
         Ok(TableOptions {
             delimiter,
@@ -196,9 +218,7 @@ fn parse_bound(s: &str) -> anyhow::Result<(FitParam, f64, f64)> {
 }
 
 /// The base scenario, the trials and the settings of the arguments.
-pub fn fit_from_args(
-    a: &FitArgs,
-) -> anyhow::Result<(Scenario, Vec<RecordedTrial>, FitSettings)> {
+pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial>, FitSettings)> {
     reject_single_run_flags(&a.sim)?;
     let f = &a.fit;
     let trials = f
@@ -317,7 +337,9 @@ fn subtitle(r: &FitReport) -> String {
         .collect();
     let names = match names.as_slice() {
         [one] => one.clone(),
-        [first, .., last] if names.len() > 3 => format!("{} trials ({first} .. {last})", names.len()),
+        [first, .., last] if names.len() > 3 => {
+            format!("{} trials ({first} .. {last})", names.len())
+        }
         _ => names.join(", "),
     };
     format!(
@@ -342,10 +364,18 @@ fn sig(v: f64) -> String {
 /// The fitted scenario's TOML, with a header saying where it came from.
 pub fn scenario_toml(r: &FitReport) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Scenario fitted by posture-cli fit {}", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(
+        s,
+        "# Scenario fitted by posture-cli fit {}",
+        env!("CARGO_PKG_VERSION")
+    );
     let _ = writeln!(s, "# to: {}", r.trials.join(", "));
     for p in &r.params {
-        let _ = writeln!(s, "# {} = {} {} (bounds {} .. {})", p.name, p.value, p.unit, p.lo, p.hi);
+        let _ = writeln!(
+            s,
+            "# {} = {} {} (bounds {} .. {})",
+            p.name, p.value, p.unit, p.lo, p.hi
+        );
     }
     let _ = writeln!(
         s,
@@ -354,7 +384,8 @@ pub fn scenario_toml(r: &FitReport) -> String {
         r.evaluations,
         r.termination,
         r.seeds,
-        r.lowpass_hz.map_or("none".to_string(), |f| format!("{f} Hz"))
+        r.lowpass_hz
+            .map_or("none".to_string(), |f| format!("{f} Hz"))
     );
     s.push_str(&r.scenario.to_toml_string());
     s
@@ -424,21 +455,50 @@ fn table(r: &FitReport, output: Option<&std::path::Path>) -> String {
     );
     let row = |s: &mut String, name: &str, rec: Option<MeanSd>, fit: Option<MeanSd>| {
         let f = |m: Option<MeanSd>| {
-            m.map_or("-".to_string(), |m| format!("{} ± {}", sig(m.mean), sig(m.sd)))
+            m.map_or("-".to_string(), |m| {
+                format!("{} ± {}", sig(m.mean), sig(m.sd))
+            })
         };
         let ratio = match (rec, fit) {
             (Some(a), Some(b)) if a.mean != 0.0 => format!("{:.3}", b.mean / a.mean),
             _ => "-".into(),
         };
-        let _ = writeln!(s, "  {:<24} {:>20} {:>20} {:>8}", name, f(rec), f(fit), ratio);
+        let _ = writeln!(
+            s,
+            "  {:<24} {:>20} {:>20} {:>8}",
+            name,
+            f(rec),
+            f(fit),
+            ratio
+        );
     };
     let (a, b) = (&r.recorded, &r.fitted);
     row(&mut s, "RMS, mm", Some(a.rms_mm), Some(b.rms_mm));
     row(&mut s, "range, mm", Some(a.range_mm), Some(b.range_mm));
-    row(&mut s, "mean speed, mm/s", Some(a.mean_speed_mm_s), Some(b.mean_speed_mm_s));
-    row(&mut s, "mean frequency, Hz", Some(a.mean_freq_hz), Some(b.mean_freq_hz));
-    row(&mut s, "SDF critical time, s", a.critical_time_s, b.critical_time_s);
-    row(&mut s, "SDF at critical pt, mm2", a.critical_msd_mm2, b.critical_msd_mm2);
+    row(
+        &mut s,
+        "mean speed, mm/s",
+        Some(a.mean_speed_mm_s),
+        Some(b.mean_speed_mm_s),
+    );
+    row(
+        &mut s,
+        "mean frequency, Hz",
+        Some(a.mean_freq_hz),
+        Some(b.mean_freq_hz),
+    );
+    row(
+        &mut s,
+        "SDF critical time, s",
+        a.critical_time_s,
+        b.critical_time_s,
+    );
+    row(
+        &mut s,
+        "SDF at critical pt, mm2",
+        a.critical_msd_mm2,
+        b.critical_msd_mm2,
+    );
     let _ = writeln!(
         s,
         "  joint SD (fitted only)   ankle {:.3} deg, hip {:.3} deg",

@@ -72,7 +72,8 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
                 .draw()
                 .map_err(pe)?;
             let band = |min: &[f64], max: &[f64]| -> Vec<(f64, f64)> {
-                let mut p: Vec<(f64, f64)> = lags.iter().copied().zip(min.iter().copied()).collect();
+                let mut p: Vec<(f64, f64)> =
+                    lags.iter().copied().zip(min.iter().copied()).collect();
                 p.extend(lags.iter().copied().zip(max.iter().copied()).rev());
                 p
             };
@@ -83,7 +84,9 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
                 )))
                 .map_err(pe)?
                 .label("recorded trials (range)")
-                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREY_.mix(0.25).filled()));
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREY_.mix(0.25).filled())
+                });
             chart
                 .draw_series(std::iter::once(Polygon::new(
                     band(&fit.sdf_min_mm2, &fit.sdf_max_mm2),
@@ -91,7 +94,9 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
                 )))
                 .map_err(pe)?
                 .label("fitted seeds (range)")
-                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLUE_.mix(0.2).filled()));
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLUE_.mix(0.2).filled())
+                });
             chart
                 .draw_series(LineSeries::new(
                     lags.iter().copied().zip(rec.sdf_mean_mm2.iter().copied()),
@@ -99,7 +104,9 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
                 ))
                 .map_err(pe)?
                 .label("recorded mean")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
+                });
             chart
                 .draw_series(LineSeries::new(
                     lags.iter().copied().zip(fit.sdf_mean_mm2.iter().copied()),
@@ -107,7 +114,9 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
                 ))
                 .map_err(pe)?
                 .label("fitted mean")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE_.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], BLUE_.stroke_width(2))
+                });
             chart
                 .configure_series_labels()
                 .position(SeriesLabelPosition::UpperLeft)

@@ -1,0 +1,146 @@
+//! `posture-cli fit` as a user runs it: the fitted scenario runs with `simulate --scenario`,
+//! the JSON has the keys of `posture.fit`, bad input exits 2 and writes nothing.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("posture-cli-fit-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn bds_dir() -> Option<PathBuf> {
+    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
+        return Some(PathBuf::from(d));
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    [
+        root.join("../shared/data/bds"),
+        root.join("shared/data/bds"),
+    ]
+    .into_iter()
+    .find(|d| d.join("BDS00001.txt").is_file())
+}
+
+const FAST: &[&str] = &[
+    "--controller",
+    "lqr",
+    "--params",
+    "q,noise",
+    "--seeds",
+    "2",
+    "--budget",
+    "5",
+];
+
+#[test]
+fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
+    let Some(dir) = bds_dir() else {
+        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+        return;
+    };
+    let d = tmpdir("fit");
+    let toml = d.join("fitted.toml");
+    let figs = d.join("figs");
+    let out = Command::new(bin())
+        .arg("fit")
+        .arg(dir.join("BDS00001.txt"))
+        .args(FAST)
+        .arg("-o")
+        .arg(&toml)
+        .arg("--plot")
+        .arg(&figs)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "params",
+        "objective",
+        "objective_terms",
+        "start_objective",
+        "evaluations",
+        "termination",
+        "seeds",
+        "lowpass_hz",
+        "trials",
+        "recorded",
+        "fitted",
+        "fitted_joints",
+        "fitted_falls",
+        "sdf_grid_s",
+        "scenario",
+        "compared",
+    ] {
+        assert!(j.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(j["lowpass_hz"], 10.0);
+    assert!(j["evaluations"].as_u64().unwrap() <= 5);
+    let svg = std::fs::read_to_string(figs.join("fit_sdf.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("recorded mean"));
+    let text = std::fs::read_to_string(&toml).unwrap();
+    assert!(text.starts_with("# Scenario fitted by posture-cli fit"));
+    let q = j["params"][0]["value"].as_f64().unwrap();
+    let sim = Command::new(bin())
+        .args(["simulate", "--duration", "5", "--json", "--scenario"])
+        .arg(&toml)
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&sim.stdout).unwrap();
+    assert_eq!(s["scenario"]["controller"]["q"].as_f64().unwrap(), q);
+    assert_eq!(s["scenario"]["controller"]["kind"], "lqr");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_input_exits_2_names_the_parameter_and_writes_nothing() {
+    let Some(dir) = bds_dir() else {
+        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+        return;
+    };
+    let d = tmpdir("fitbad");
+    let toml = d.join("fitted.toml");
+    let trial = dir.join("BDS00001.txt");
+    for (extra, expect) in [
+        (vec!["--params", "q,tau"], "params"),
+        (
+            vec!["--params", "noise_tau", "--noise-input", "state"],
+            "noise_tau",
+        ),
+        (vec!["--duration", "10"], "--duration"),
+        (vec!["--bound", "q=5"], "--bound"),
+        (vec!["--budget", "0"], "budget"),
+        (vec!["--lowpass", "80"], "cutoff"),
+        (vec!["--height", "1.7", "--mass", "-2"], "mass"),
+    ] {
+        let out = Command::new(bin())
+            .arg("fit")
+            .arg(&trial)
+            .args(&extra)
+            .arg("-o")
+            .arg(&toml)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(expect), "{extra:?}: {err}");
+        assert!(!toml.exists(), "{extra:?} left {}", toml.display());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
