@@ -393,10 +393,19 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
         }
     }
     let v = &s.solver;
+    // Newton iterations and Clarabel fallbacks are the NQR's; the LQR and LQG apply a gain.
+    let newton = if v.controller == "nqr" {
+        format!(
+            " | Newton iterations/step {:.2} | Clarabel fallbacks {}",
+            v.newton_iterations_mean, v.fallbacks
+        )
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         o,
-        "Solver: {} | Newton iterations/step {:.2} | Clarabel fallbacks {} | controller time/step {:.1} us (max {:.1} us)",
-        v.controller, v.newton_iterations_mean, v.fallbacks, v.time_per_step_us, v.max_time_per_step_us
+        "Solver: {}{newton} | controller time/step {:.1} us (max {:.1} us)",
+        v.controller, v.time_per_step_us, v.max_time_per_step_us
     );
     o
 }
