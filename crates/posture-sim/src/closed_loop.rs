@@ -51,7 +51,7 @@ use nalgebra::{Vector2, Vector4};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use posture_model::{
     cop, DelayLine, DelaySteps, DiscreteModel, LinearModel, NonlinearPlant, Units,
@@ -134,7 +134,7 @@ impl Recorder for Tee<'_> {
 }
 
 /// A recorder that keeps every step in memory, as columns.
-#[derive(Debug, Default, Clone, PartialEq, Serialize)]
+#[derive(Debug, Default, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trajectory {
     /// Time, s.
     pub t_s: Vec<f64>,
