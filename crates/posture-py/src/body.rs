@@ -17,7 +17,7 @@ use crate::errors::model_err;
 /// fields that override it (``height = 1.8``, ``[trunk] mass = 55.0``).
 ///
 /// Raises ValueError for an unknown preset or invalid TOML / parameters.
-#[pyclass(name = "Body", module = "posture._posture", frozen, eq)]
+#[pyclass(name = "Body", module = "posture", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PyBody {
     pub inner: Body,

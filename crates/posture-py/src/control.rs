@@ -172,7 +172,7 @@ pub fn augmented_system<'py>(
 ///
 /// One solve at a time per object (it keeps the warm start): a second thread calling
 /// :meth:`solve` on the same object meanwhile gets a RuntimeError; use one object per thread.
-#[pyclass(name = "Nqr", module = "posture._posture")]
+#[pyclass(name = "Nqr", module = "posture")]
 pub struct PyNqr {
     solver: NqrSolver,
     units: Units,

@@ -21,6 +21,17 @@ pub fn run_interruptible<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&AtomicBool) -> T + Send,
 ) -> PyResult<T> {
+    run_interruptible_polling(py, work, |_| Ok(()))
+}
+
+/// [`run_interruptible`] that also calls `poll` (with the GIL) at every signal check, after
+/// the signal handlers; an error of `poll` stops the work as a raising handler does (for a
+/// progress callback that raises).
+pub fn run_interruptible_polling<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+    mut poll: impl FnMut(Python<'_>) -> PyResult<()> + Send,
+) -> PyResult<T> {
     let stop = AtomicBool::new(false);
     let (result, raised) = py.allow_threads(|| {
         std::thread::scope(|scope| {
@@ -37,7 +48,9 @@ pub fn run_interruptible<T: Send>(
                     Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
                     Err(mpsc::RecvTimeoutError::Timeout) => {
                         if raised.is_none() {
-                            if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                            if let Err(e) =
+                                Python::with_gil(|py| py.check_signals().and_then(|()| poll(py)))
+                            {
                                 stop.store(true, Ordering::SeqCst);
                                 raised = Some(e);
                             }

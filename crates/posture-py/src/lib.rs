@@ -24,6 +24,8 @@ mod metrics;
 mod perturb;
 mod scenario;
 mod simulate;
+mod state;
+mod sweep;
 
 /// The native module.
 #[pymodule]
@@ -45,6 +47,7 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::augmented_system, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_many, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_simulate_indexed, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_ensemble, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::ensemble_stats, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::sway_metrics, m)?)?;

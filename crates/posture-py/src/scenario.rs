@@ -142,7 +142,7 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 /// Raises:
 ///     ValueError: any invalid value; the message names the parameter (by its library
 ///         name, e.g. ``dt_s``, ``delay_sensory_s``), its value and the valid range.
-#[pyclass(name = "Scenario", module = "posture._posture", frozen, eq)]
+#[pyclass(name = "Scenario", module = "posture", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PyScenario {
     pub inner: Scenario,
@@ -323,7 +323,7 @@ impl PyScenario {
     fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(
-            "Scenario(body={:?}, controller={:?}, q={}, r1={}, r2={}, cop_power={}, horizon={}, sensory_delay={}, motor_delay={}, noise={}, noise_input={:?}, sensor_noise={}, dt={}, duration={}, plant={:?}, estimator={:?}, seed={}, initial_state={:?})",
+            "Scenario(body={:?}, controller={:?}, q={}, r1={}, r2={}, cop_power={}, horizon={}, sensory_delay={}, motor_delay={}, noise={}, noise_input={:?}, sensor_noise={}, dt={}, duration={}, plant={:?}, estimator={:?}, seed={}, initial_state={:?}, activation_tau={}, pade_order={}, perturbations={:?})",
             s.body.name,
             name_of(&s.controller.kind),
             s.controller.q,
@@ -341,7 +341,13 @@ impl PyScenario {
             name_of(&s.plant.kind),
             name_of(&s.estimator),
             s.seed,
-            s.initial_state
+            s.initial_state,
+            s.controller.activation_tau_s,
+            s.controller.pade_order,
+            s.perturbation
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
         )
     }
 

@@ -2,14 +2,67 @@
 //! results as numpy arrays and dicts.
 
 use numpy::{PyArray1, PyArray2};
+use posture_metrics::sdf::SdfCurve;
 use posture_sim::{EnsembleStats, RunSummary, Scenario, Trajectory};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
+use serde::{Deserialize, Serialize};
 
 use crate::convert::{columns, count, rows, to_py};
 use crate::errors::sim_err;
 use crate::interrupt::run_interruptible;
 use crate::scenario::{scenario_arg, PyScenario};
+use crate::state::{from_state, to_state};
+
+/// The serde form of a [`PyRunSummary`] (its pickle state): the scenario, the library's
+/// summary and its SDF curve (which the summary's own serde form skips).
+#[derive(Serialize)]
+struct SummaryStateRef<'a> {
+    scenario: &'a Scenario,
+    summary: &'a RunSummary,
+    sdf_curve: &'a Option<SdfCurve>,
+}
+
+/// [`SummaryStateRef`], read back.
+#[derive(Deserialize)]
+struct SummaryState {
+    scenario: Scenario,
+    summary: RunSummary,
+    sdf_curve: Option<SdfCurve>,
+}
+
+/// The serde form of a [`PySimulationResult`]: its summary's and its trajectory's.
+#[derive(Serialize)]
+struct ResultStateRef<'a> {
+    base: SummaryStateRef<'a>,
+    trajectory: &'a Trajectory,
+}
+
+/// [`ResultStateRef`], read back.
+#[derive(Deserialize)]
+struct ResultState {
+    base: SummaryState,
+    trajectory: Trajectory,
+}
+
+impl SummaryState {
+    /// The summary with its SDF curve put back, and the scenario.
+    fn into_parts(self) -> (RunSummary, Scenario) {
+        let mut summary = self.summary;
+        summary.sdf_curve = self.sdf_curve;
+        (summary, self.scenario)
+    }
+}
+
+/// `(constructor, (state,))`: what `__reduce__` returns for a pickle state.
+fn reduce_to<'py>(
+    ctor: Bound<'py, PyAny>,
+    state: &[u8],
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    let py = ctor.py();
+    let args = PyTuple::new(py, [PyBytes::new(py, state)])?;
+    Ok((ctor, args))
+}
 
 /// The summary of one closed-loop run (what ``simulate_many`` returns per scenario, and the
 /// base of :class:`SimulationResult`).
@@ -33,7 +86,7 @@ use crate::scenario::{scenario_arg, PyScenario};
 ///         ``max_time_per_step_us`` (controller wall-clock time, microseconds).
 ///     sdf_lags_s, sdf_msd_mm2: the stabilogram diffusion function of the COP (lags in s,
 ///         mean squared displacement in mm^2), or None when the run is too short.
-#[pyclass(name = "RunSummary", module = "posture._posture", frozen, subclass)]
+#[pyclass(name = "RunSummary", module = "posture", frozen, subclass)]
 pub struct PyRunSummary {
     pub inner: RunSummary,
     #[pyo3(get)]
@@ -49,6 +102,15 @@ pub struct PyRunSummary {
 }
 
 impl PyRunSummary {
+    /// The serde form of this summary.
+    fn state_ref(&self) -> SummaryStateRef<'_> {
+        SummaryStateRef {
+            scenario: &self.scenario.get().inner,
+            summary: &self.inner,
+            sdf_curve: &self.inner.sdf_curve,
+        }
+    }
+
     fn new(py: Python<'_>, summary: RunSummary, scenario: Scenario) -> PyResult<Self> {
         let metrics = to_py(py, &summary.metrics)?.unbind();
         let solver = to_py(py, &summary.solver)?.unbind();
@@ -126,6 +188,33 @@ impl PyRunSummary {
             m.cop.rms_mm
         )
     }
+
+    /// Equal when both are summaries of the same type with the same serde form (scenario,
+    /// summary with its solver timings, SDF curve), compared bit for bit (so NaN metrics of
+    /// two copies compare equal). A :class:`SimulationResult` is never equal to a plain
+    /// :class:`RunSummary`.
+    fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        if !slf.get_type().is(&other.get_type()) {
+            return Ok(false);
+        }
+        let other = other.downcast::<Self>()?;
+        Ok(to_state(&slf.get().state_ref())? == to_state(&other.get().state_ref())?)
+    }
+
+    /// Pickle through the serde form: ``(RunSummary._from_state, (bytes,))``.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let state = to_state(&slf.get().state_ref())?;
+        reduce_to(slf.get_type().getattr("_from_state")?, &state)
+    }
+
+    /// The summary whose pickle state is ``state`` (the bytes of :meth:`__reduce__`).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &[u8]) -> PyResult<Self> {
+        let (summary, scenario) = from_state::<SummaryState>("RunSummary", state)?.into_parts();
+        Self::new(py, summary, scenario)
+    }
 }
 
 /// One closed-loop run with its whole trajectory (a :class:`RunSummary` plus arrays). Row
@@ -151,7 +240,7 @@ impl PyRunSummary {
 ///     sensor_noise: sensor noise drawn at each step (dimensionless), (N, 4).
 ///     solver_iterations: iterations of the controller's backend at each step, (N,).
 ///     solver_fell_back: whether the NQR fell back to Clarabel at each step, (N,) bool.
-#[pyclass(name = "SimulationResult", module = "posture._posture", frozen, extends = PyRunSummary)]
+#[pyclass(name = "SimulationResult", module = "posture", frozen, extends = PyRunSummary)]
 pub struct PySimulationResult {
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
@@ -219,6 +308,55 @@ impl PySimulationResult {
             base.inner.steps, base.inner.fell, m.ankle.rms_deg, m.hip.rms_deg, m.cop.rms_mm
         )
     }
+
+    /// Equal when the other is a :class:`SimulationResult` with the same serde form (summary
+    /// as :meth:`RunSummary.__eq__`, and every step of the trajectory), bit for bit.
+    fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let Ok(other) = other.downcast::<Self>() else {
+            return Ok(false);
+        };
+        Ok(state_of(slf)? == state_of(other)?)
+    }
+
+    /// Pickle through the serde form: ``(SimulationResult._from_state, (bytes,))``.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let state = state_of(slf)?;
+        reduce_to(slf.get_type().getattr("_from_state")?, &state)
+    }
+
+    /// The result whose pickle state is ``state`` (the bytes of :meth:`__reduce__`).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &[u8]) -> PyResult<Py<Self>> {
+        let s = from_state::<ResultState>("SimulationResult", state)?;
+        let (summary, scenario) = s.base.into_parts();
+        let sub = PySimulationResult::new(py, s.trajectory);
+        let base = PyRunSummary::new(py, summary, scenario)?;
+        Py::new(py, PyClassInitializer::from(base).add_subclass(sub))
+    }
+}
+
+/// A run as a Python `SimulationResult`.
+pub(crate) fn result_object(
+    py: Python<'_>,
+    summary: RunSummary,
+    trajectory: Trajectory,
+    scenario: Scenario,
+) -> PyResult<Py<PySimulationResult>> {
+    let sub = PySimulationResult::new(py, trajectory);
+    let base = PyRunSummary::new(py, summary, scenario)?;
+    Py::new(py, PyClassInitializer::from(base).add_subclass(sub))
+}
+
+/// The pickle state of a [`PySimulationResult`].
+fn state_of(r: &Bound<'_, PySimulationResult>) -> PyResult<Vec<u8>> {
+    let sub = r.get();
+    let base = r.as_super().get();
+    to_state(&ResultStateRef {
+        base: base.state_ref(),
+        trajectory: &sub.trajectory,
+    })
 }
 
 /// Run one closed-loop simulation and keep its trajectory.

@@ -5,7 +5,7 @@ import inspect
 from pathlib import Path
 
 import posture
-from posture import _posture
+from posture import _posture, _sweep
 
 PKG_DIR = Path(posture.__file__).parent
 STUB = PKG_DIR / "_posture.pyi"
@@ -60,7 +60,22 @@ def test_public_names_match():
     }
     runtime = {n for n in dir(_posture) if not n.startswith("_")}
     assert stub_names == runtime
-    assert set(posture.__all__) == runtime | {"__version__"}
+    # Plus the pure-Python layer (its annotations are its stubs; py.typed covers them).
+    assert set(posture.__all__) == runtime | {"__version__"} | set(_sweep.__all__)
+
+
+def test_python_layer_signatures():
+    sig = inspect.signature(posture.sweep)
+    assert list(sig.parameters) == ["scenarios", "client", "progress"]
+    assert [p.kind for p in sig.parameters.values()] == [
+        inspect.Parameter.POSITIONAL_OR_KEYWORD,
+        inspect.Parameter.KEYWORD_ONLY,
+        inspect.Parameter.KEYWORD_ONLY,
+    ]
+    assert sig.parameters["client"].default is None and sig.parameters["progress"].default is True
+    assert all(p.annotation is not p.empty for p in sig.parameters.values())
+    assert sig.return_annotation is not sig.empty
+    assert issubclass(posture.SweepError, RuntimeError)
 
 
 def test_signatures_match():

@@ -14,6 +14,10 @@ Errors: ``ValueError`` for bad input (the message names the parameter, its value
 valid), :class:`SolverError` (a ``RuntimeError``) for solver trouble, ``OSError`` for a file
 that cannot be written.
 
+Many runs: :func:`simulate_many` (threads, one machine) and :func:`sweep` (the same on every
+core, or on a Dask cluster with ``client=``; ``pip install "posture-sim[dask]"``). Results,
+scenarios and bodies pickle.
+
 Files: :func:`write_mcap` and :func:`read_mcap` (MCAP, the layout of ``posture-cli simulate
 --out``), :func:`plot` (the SVG figures of ``posture-cli plot``).
 
@@ -53,6 +57,7 @@ from ._posture import (
     sway_metrics,
     write_mcap,
 )
+from ._sweep import SweepError, sweep
 
 __all__ = [
     "Body",
@@ -61,6 +66,7 @@ __all__ = [
     "Scenario",
     "SimulationResult",
     "SolverError",
+    "SweepError",
     "__version__",
     "analyze",
     "augmented_system",
@@ -80,5 +86,6 @@ __all__ = [
     "simulate_ensemble",
     "simulate_many",
     "sway_metrics",
+    "sweep",
     "write_mcap",
 ]

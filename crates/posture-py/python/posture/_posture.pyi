@@ -220,6 +220,10 @@ class RunSummary:
     def sdf_msd_mm2(self) -> _F64 | None: ...
     def to_dict(self) -> dict[str, Any]:
         """The object of ``posture-cli simulate --json``."""
+    def __eq__(self, other: object) -> bool:
+        """Same type and the same serde form (scenario, summary, SDF curve), bit for bit."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """Pickles through the serde form (CBOR bytes)."""
 
 @final
 class SimulationResult(RunSummary):
@@ -267,6 +271,10 @@ class SimulationResult(RunSummary):
     @property
     def solver_fell_back(self) -> npt.NDArray[np.bool_]:
         """(N,)"""
+    def __eq__(self, other: object) -> bool:
+        """A SimulationResult with the same summary and trajectory, bit for bit."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """Pickles through the serde form (CBOR bytes)."""
 
 @final
 class Nqr:
