@@ -331,9 +331,7 @@ impl PySimulationResult {
     fn _from_state(py: Python<'_>, state: &[u8]) -> PyResult<Py<Self>> {
         let s = from_state::<ResultState>("SimulationResult", state)?;
         let (summary, scenario) = s.base.into_parts();
-        let sub = PySimulationResult::new(py, s.trajectory);
-        let base = PyRunSummary::new(py, summary, scenario)?;
-        Py::new(py, PyClassInitializer::from(base).add_subclass(sub))
+        result_object(py, summary, s.trajectory, scenario)
     }
 }
 
@@ -383,9 +381,7 @@ pub fn simulate(
         posture_sim::run(&sc, &mut traj, Some(stop)).map(|s| (s, traj))
     })?
     .map_err(sim_err)?;
-    let sub = PySimulationResult::new(py, traj);
-    let base = PyRunSummary::new(py, summary, sc)?;
-    Py::new(py, PyClassInitializer::from(base).add_subclass(sub))
+    result_object(py, summary, traj, sc)
 }
 
 fn summaries(
@@ -424,12 +420,7 @@ pub fn simulate_many<'py>(
     .map_err(sim_err)?;
     let list = PyList::empty(py);
     for ((summary, traj), sc) in runs.into_iter().zip(scs) {
-        let sub = PySimulationResult::new(py, traj);
-        let base = PyRunSummary::new(py, summary, sc)?;
-        list.append(Py::new(
-            py,
-            PyClassInitializer::from(base).add_subclass(sub),
-        )?)?;
+        list.append(result_object(py, summary, traj, sc)?)?;
     }
     Ok(list)
 }

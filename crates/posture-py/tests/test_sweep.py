@@ -240,7 +240,8 @@ def test_dask_keyboard_interrupt_cancels_futures(client, monkeypatch):
             posture.sweep(scs, client=client, progress=False)
     finally:
         timer.cancel()
-    assert 0 < len(cancelled) < 16
+    # Every future not yet gathered (all 16 if the interrupt came before the first result).
+    assert 0 < len(cancelled) <= 16
     assert all(f.cancelled() for f in cancelled)
     # The cluster stops working on them (a task already running finishes its one run).
     deadline = time.monotonic() + 15

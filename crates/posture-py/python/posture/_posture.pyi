@@ -6,7 +6,7 @@ mm, mm^2, s); controller weights, noise levels and ``*_nd`` quantities dimension
 """
 
 import os
-from typing import Any, Literal, Sequence, TypedDict, final
+from typing import Any, Callable, Literal, Sequence, TypedDict, final
 
 from typing_extensions import Unpack
 
@@ -361,6 +361,12 @@ def simulate(scenario: Scenario | None = None, **kwargs: Unpack[_ScenarioKeyword
 
 def simulate_many(scenarios: Sequence[Scenario], threads: int = 0) -> list[SimulationResult]:
     """Run scenarios in parallel (0 threads: one per core); full results in input order."""
+
+def _simulate_indexed(
+    scenarios: Sequence[Scenario], threads: int = 0, progress: Callable[[int], object] | None = None
+) -> list[SimulationResult]:
+    """Private engine of :func:`posture.sweep`: as :func:`simulate_many`, calling
+    ``progress(done)``; a failure carries ``scenario_index``."""
 
 def simulate_ensemble(scenario: Scenario, n: int, threads: int = 0) -> list[RunSummary]:
     """Seeds ``seed .. seed + n - 1`` in parallel; summaries in seed order."""
