@@ -194,7 +194,7 @@ impl PyRunSummary {
     /// two copies compare equal). A :class:`SimulationResult` is never equal to a plain
     /// :class:`RunSummary`.
     fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> PyResult<bool> {
-        if !slf.get_type().is(&other.get_type()) {
+        if !slf.get_type().is(other.get_type()) {
             return Ok(false);
         }
         let other = other.downcast::<Self>()?;
