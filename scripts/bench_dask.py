@@ -15,7 +15,9 @@ reports:
 - speedup: time on 1 worker / time on W workers;
 - overhead per task: (sweep on W workers - simulate_many on W threads) * W / n, the wall-clock
   cost that Dask adds per scenario on one worker (scheduling, pickling the scenario and the
-  result, transfer), next to the run time per scenario.
+  result, transfer), next to the run time per scenario;
+- the same from Dask's task stream, less sensitive to other load: wall-clock time per task
+  on one worker (sweep time * W / n) minus the mean time the workers spent computing a task.
 
 The results of every sweep are checked to equal the serial runs bit for bit (the COP arrays).
 The load average is printed before and after: on a shared machine, compare only runs made
@@ -48,7 +50,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts (default 1 2)")
     args = ap.parse_args()
 
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client, LocalCluster, get_task_stream
 
     scs = _scenarios(args.n, args.duration)
     print(f"posture {posture.__version__}: {args.n} scenarios, {args.duration} s each (NQR), cpus {os.cpu_count()}")
@@ -66,14 +68,25 @@ def main() -> None:
             n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None, memory_limit=0
         ) as cluster, Client(cluster) as client:
             posture.sweep(_scenarios(2 * w, 1.0), client=client, progress=False)  # warm-up
-            t_dask, got = _timed(lambda: posture.sweep(scs, client=client, progress=False))
+            with get_task_stream(client) as stream:
+                t_dask, got = _timed(lambda: posture.sweep(scs, client=client, progress=False))
         assert [r.cop.tobytes() for r in got] == reference, "results differ from the serial runs"
         del got
+        computes = [
+            ss["stop"] - ss["start"]
+            for task in stream.data
+            if str(task["key"]).startswith("posture-sweep-")
+            for ss in task["startstops"]
+            if ss["action"] == "compute"
+        ]
+        compute_ms = 1e3 * sum(computes) / max(len(computes), 1)
         overhead_ms = 1e3 * (t_dask - t_local) * w / args.n
+        stream_ms = 1e3 * t_dask * w / args.n - compute_ms
         rows.append((w, t_local, t_dask, overhead_ms))
         print(
             f"workers={w}: sweep {t_dask:.2f} s, simulate_many threads={w} {t_local:.2f} s, "
-            f"overhead per task {overhead_ms:.1f} ms"
+            f"overhead per task {overhead_ms:.1f} ms; task stream: {len(computes)} tasks, "
+            f"compute {compute_ms:.1f} ms per task, overhead {stream_ms:.1f} ms per task"
         )
 
     base = next((r for r in rows if r[0] == 1), None)
