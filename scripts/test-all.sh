@@ -58,7 +58,8 @@ if [ -f crates/posture-py/pyproject.toml ]; then
       norust="${norust:+$norust:}$d"
     fi
   done
-  run_norust() { env PATH="$PWD/$venv/bin:$norust" POSTURE_CLI="$cli" POSTURE_REQUIRE_DASK=1 "$@"; }
+  vbin="$PWD/$venv/bin"   # absolute: the pytest call below runs from crates/posture-py
+  run_norust() { env PATH="$vbin:$norust" POSTURE_CLI="$cli" POSTURE_REQUIRE_DASK=1 "$@"; }
   if run_norust sh -c 'command -v cargo || command -v rustc' >/dev/null; then
     echo "cargo or rustc still on the test PATH" >&2
     exit 1
@@ -67,6 +68,7 @@ if [ -f crates/posture-py/pyproject.toml ]; then
   run_norust python -m pip install --quiet -r crates/posture-py/requirements-test.txt
   # The wheel file itself, with the [dask] extra; --only-binary: never a source build.
   run_norust python -m pip install --quiet --only-binary posture-sim "$wheel[dask]"
+  run_norust python -c 'import sys; assert sys.prefix != sys.base_prefix, sys.prefix'   # the venv's python
   (cd crates/posture-py && run_norust python -m pytest -q tests)
 fi
 
