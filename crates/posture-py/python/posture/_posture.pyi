@@ -6,7 +6,7 @@ mm, mm^2, s); controller weights, noise levels and ``*_nd`` quantities dimension
 """
 
 import os
-from typing import Any, Literal, Mapping, Sequence, TypedDict, final
+from typing import Any, Callable, Literal, Mapping, Sequence, TypedDict, final
 
 from typing_extensions import Unpack
 
@@ -220,6 +220,10 @@ class RunSummary:
     def sdf_msd_mm2(self) -> _F64 | None: ...
     def to_dict(self) -> dict[str, Any]:
         """The object of ``posture-cli simulate --json``."""
+    def __eq__(self, other: object) -> bool:
+        """Same type and the same serde form (scenario, summary, SDF curve), bit for bit."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """Pickles through the serde form (CBOR bytes)."""
 
 @final
 class SimulationResult(RunSummary):
@@ -267,6 +271,10 @@ class SimulationResult(RunSummary):
     @property
     def solver_fell_back(self) -> npt.NDArray[np.bool_]:
         """(N,)"""
+    def __eq__(self, other: object) -> bool:
+        """A SimulationResult with the same summary and trajectory, bit for bit."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """Pickles through the serde form (CBOR bytes)."""
 
 @final
 class Nqr:
@@ -353,6 +361,12 @@ def simulate(scenario: Scenario | None = None, **kwargs: Unpack[_ScenarioKeyword
 
 def simulate_many(scenarios: Sequence[Scenario], threads: int = 0) -> list[SimulationResult]:
     """Run scenarios in parallel (0 threads: one per core); full results in input order."""
+
+def _simulate_indexed(
+    scenarios: Sequence[Scenario], threads: int = 0, progress: Callable[[int], object] | None = None
+) -> list[SimulationResult]:
+    """Private engine of :func:`posture.sweep`: as :func:`simulate_many`, calling
+    ``progress(done)``; a failure carries ``scenario_index``."""
 
 def simulate_ensemble(scenario: Scenario, n: int, threads: int = 0) -> list[RunSummary]:
     """Seeds ``seed .. seed + n - 1`` in parallel; summaries in seed order."""
