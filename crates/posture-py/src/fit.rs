@@ -55,7 +55,7 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 ///     seeds: seeds per evaluation.
 ///     budget: largest number of evaluations.
 ///     threads: worker threads (0: one per core).
-///     lowpass_hz: cutoff of the low-pass applied to both sides, Hz (None: no filter).
+///     lowpass_hz: cutoff of the low-pass applied to both sides, Hz (0: no filter).
 ///     bounds: ``{name: (lo, hi)}`` overriding the default bounds.
 ///     rms_weight, speed_weight: weights of the RMS and speed terms.
 ///     height, mass: a body of Winter's anthropometry scaled to this height (m) and mass (kg).
@@ -74,7 +74,7 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 ///     KeyboardInterrupt: Ctrl-C (the fit stops after the evaluation in progress).
 #[pyfunction]
 #[pyo3(signature = (recordings, scenario=None, *, params=None,
-                    seeds=10, budget=60, threads=0, lowpass_hz=Some(10.0), bounds=None,
+                    seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None,
                     rms_weight=1.0, speed_weight=1.0, height=None, mass=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
@@ -85,7 +85,7 @@ pub fn fit<'py>(
     seeds: usize,
     budget: usize,
     threads: usize,
-    lowpass_hz: Option<f64>,
+    lowpass_hz: f64,
     bounds: Option<std::collections::HashMap<String, (f64, f64)>>,
     rms_weight: f64,
     speed_weight: f64,
@@ -131,7 +131,7 @@ pub fn fit<'py>(
         seeds,
         budget,
         threads,
-        lowpass_hz,
+        lowpass_hz: (lowpass_hz != 0.0).then_some(lowpass_hz),
         weights: ObjectiveWeights {
             rms: rms_weight,
             speed: speed_weight,

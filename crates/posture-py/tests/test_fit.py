@@ -50,7 +50,7 @@ def test_fit_errors_are_value_errors_naming_the_parameter():
     with pytest.raises(ValueError, match="params"):
         posture.fit(rec, params=["tau"])
     with pytest.raises(ValueError, match="noise_tau"):
-        posture.fit(rec, posture.Scenario(), params=["noise_tau"])
+        posture.fit(rec, posture.Scenario(noise_input="state"), params=["noise_tau"])
     with pytest.raises(ValueError, match=r"recordings\[0\]"):
         posture.fit([42])
     with pytest.raises(ValueError, match="budget"):

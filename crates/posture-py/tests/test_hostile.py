@@ -88,9 +88,9 @@ def _interrupted(code: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize(
     "call",
     [
-        "posture.simulate(duration=3600.0)",
-        "posture.simulate_ensemble(posture.Scenario(duration=600.0), 4, threads=2)",
-        "posture.simulate_many([posture.Scenario(duration=600.0, seed=s) for s in range(4)], threads=2)",
+        "posture.simulate(duration=3600.0, controller='nqr')",
+        "posture.simulate_ensemble(posture.Scenario(duration=600.0, controller='nqr'), 4, threads=2)",
+        "posture.simulate_many([posture.Scenario(duration=600.0, seed=s, controller='nqr') for s in range(4)], threads=2)",
     ],
 )
 def test_ctrl_c_is_a_prompt_keyboard_interrupt(call):
@@ -119,7 +119,7 @@ sys.exit(3)
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
 def test_ctrl_c_uncaught_ends_the_interpreter_as_keyboard_interrupt():
     r = _interrupted(
-        'import posture\nprint("READY", flush=True)\nposture.simulate(duration=3600.0)\n'
+        'import posture\nprint("READY", flush=True)\nposture.simulate(duration=3600.0, controller="nqr")\n'
     )
     assert "KeyboardInterrupt" in r.stderr, r.stderr
     assert "PanicException" not in r.stderr, r.stderr

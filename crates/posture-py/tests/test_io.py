@@ -8,7 +8,8 @@ import pytest
 
 import posture
 
-SHORT = dict(duration=2.0, dt=0.01, horizon=1.0, noise=0.02)
+# The NQR with white state noise (the solver columns are the NQR's).
+SHORT = dict(duration=2.0, dt=0.01, horizon=1.0, noise=0.02, controller="nqr", noise_input="state")
 
 ARRAYS = [
     "t",

@@ -10,7 +10,8 @@ JOINT_KEYS = {"mean_abs_deg", "l2_over_n_deg", "max_abs_deg", "rms_deg", "energy
 
 
 def test_shapes_and_units():
-    r = posture.simulate(**SHORT, seed=1, plant="linear")
+    # White state noise: the acting torque is exactly the delayed command (torque noise adds).
+    r = posture.simulate(**SHORT, seed=1, plant="linear", noise_input="state")
     n = 100
     assert isinstance(r, posture.SimulationResult) and isinstance(r, posture.RunSummary)
     assert r.steps == n and not r.fell and r.fell_at_s is None and r.fall_reason is None

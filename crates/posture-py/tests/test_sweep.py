@@ -154,12 +154,17 @@ def test_local_sweep_stops_on_keyboard_interrupt():
     """Ctrl-C (a KeyboardInterrupt in the main thread) stops a local sweep within a poll."""
     import signal
 
-    scs = [posture.Scenario(duration=60.0, seed=s) for s in range(16)]
+    # The NQR: runs long enough (about 0.5 s each) that the interrupt comes while they run.
+    scs = [posture.Scenario(duration=60.0, seed=s, controller="nqr") for s in range(16)]
     timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
     t0 = time.perf_counter()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        posture.sweep(scs, progress=False)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            posture.sweep(scs, progress=False)
+    finally:
+        # A sweep that ended first must not leave the signal to interrupt a later test.
+        timer.cancel()
     assert time.perf_counter() - t0 < 3.0
 
 
@@ -232,7 +237,8 @@ def test_dask_keyboard_interrupt_cancels_futures(client, monkeypatch):
 
     monkeypatch.setattr(client, "cancel", spy)
     # About 0.5 s each on one worker thread: far longer than the 1 s before the interrupt.
-    scs = [posture.Scenario(duration=60.0, seed=s) for s in range(16)]
+    # The NQR: runs long enough (about 0.5 s each) that the interrupt comes while they run.
+    scs = [posture.Scenario(duration=60.0, seed=s, controller="nqr") for s in range(16)]
     timer = threading.Timer(1.0, lambda: signal.raise_signal(signal.SIGINT))
     timer.start()
     try:
@@ -257,3 +263,51 @@ def test_dask_results_pickle_back(client):
     (r,) = posture.sweep(_scenarios(1), client=client, progress=False)
     assert pickle.loads(pickle.dumps(r)) == r
     assert isinstance(r, posture.SimulationResult)
+
+
+# --- posture.fit_many: one fit per trial or per subject, locally or on Dask -------------------
+
+_FIT_BASE = dict(controller="lqr", noise_input="torque", noise=0.002, noise_tau=3.0)
+_FIT_OPTS = dict(params=["noise"], seeds=2, budget=4)
+
+
+def _fit_recordings():
+    a = posture.simulate(posture.Scenario(**_FIT_BASE, seed=50))
+    b = posture.simulate(posture.Scenario(**_FIT_BASE, seed=51))
+    # One fit of one trial, one fit of a "subject" with two trials.
+    return [(a.cop, 100.0), [(b.cop, 100.0), (a.cop, 100.0)]]
+
+
+def _columns(table):
+    if isinstance(table, dict):
+        return {k: list(v) for k, v in table.items()}
+    return {c: table[c].tolist() for c in table.columns}
+
+
+def test_fit_many_locally_gives_one_row_per_fit_equal_to_fit():
+    recs = _fit_recordings()
+    t = _columns(posture.fit_many(recs, scenario=posture.Scenario(**_FIT_BASE), progress=False, **_FIT_OPTS))
+    assert len(t["recordings"]) == 2
+    for col in ("noise", "objective", "evaluations", "termination", "recorded_rms_mm", "fitted_rms_mm"):
+        assert col in t, col
+    one = posture.fit([recs[0]], posture.Scenario(**_FIT_BASE), **_FIT_OPTS)
+    assert t["noise"][0] == one["params"][0]["value"]
+    two = posture.fit(recs[1], posture.Scenario(**_FIT_BASE), **_FIT_OPTS)
+    assert t["objective"][1] == two["objective"]
+
+
+def test_fit_many_on_dask_equals_local(client):
+    recs = _fit_recordings()
+    opts = dict(scenario=posture.Scenario(**_FIT_BASE), progress=False, **_FIT_OPTS)
+    local = _columns(posture.fit_many(recs, **opts))
+    remote = _columns(posture.fit_many(recs, client=client, **opts))
+    assert set(local) == set(remote)
+    for k in local:
+        np.testing.assert_array_equal(np.array(local[k]), np.array(remote[k]), err_msg=k)
+
+
+def test_fit_many_names_the_failed_fit():
+    recs = _fit_recordings()[:1] + [(np.zeros(5), 100.0)]
+    with pytest.raises(posture.FitManyError, match="fit 1 failed") as e:
+        posture.fit_many(recs, scenario=posture.Scenario(**_FIT_BASE), progress=False, **_FIT_OPTS)
+    assert e.value.index == 1 and isinstance(e.value.__cause__, ValueError)

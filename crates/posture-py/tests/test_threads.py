@@ -11,7 +11,8 @@ import posture
 
 def _scenario(duration):
     # Low noise: the run goes to its end (no divergence stops it early).
-    return posture.Scenario(duration=duration, horizon=4.0, noise=0.001, seed=1)
+    # The NQR: a run long enough to measure (the default LQR takes microseconds a step).
+    return posture.Scenario(duration=duration, horizon=4.0, noise=0.001, seed=1, controller="nqr")
 
 
 def _time(fn):

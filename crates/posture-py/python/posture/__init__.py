@@ -58,7 +58,7 @@ from ._posture import (
     sway_metrics,
     write_mcap,
 )
-from ._sweep import SweepError, sweep
+from ._sweep import FitManyError, SweepError, fit_many, sweep
 
 __all__ = [
     "Body",
@@ -89,5 +89,7 @@ __all__ = [
     "simulate_many",
     "sway_metrics",
     "sweep",
+    "fit_many",
+    "FitManyError",
     "write_mcap",
 ]

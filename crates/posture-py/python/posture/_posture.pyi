@@ -409,7 +409,7 @@ def fit(
     seeds: int = 10,
     budget: int = 60,
     threads: int = 0,
-    lowpass_hz: float | None = 10.0,
+    lowpass_hz: float = 10.0,
     bounds: Mapping[str, tuple[float, float]] | None = None,
     rms_weight: float = 1.0,
     speed_weight: float = 1.0,

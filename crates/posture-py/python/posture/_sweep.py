@@ -1,4 +1,5 @@
-"""``posture.sweep``: many scenarios, locally on every core or on a Dask cluster.
+"""``posture.sweep`` and ``posture.fit_many``: many scenarios, or one fit per trial or
+subject, locally on every core or on a Dask cluster.
 
 A thin layer: every run is :func:`posture.simulate` of one :class:`~posture.Scenario` (the
 numerics are the Rust library's); this module only distributes the scenarios, keeps the
@@ -19,7 +20,7 @@ from typing import Any
 from . import _posture
 from ._posture import Scenario, SimulationResult
 
-__all__ = ["SweepError", "sweep"]
+__all__ = ["FitManyError", "SweepError", "fit_many", "sweep"]
 
 # The plain progress counter redraws at most this often (s): often enough to look alive,
 # rarely enough to cost nothing next to runs of a tenth of a second or more.
@@ -199,3 +200,149 @@ def _dask(scs: list[Scenario], client: Any, update: Callable[[int], None]) -> li
     except BaseException:
         client.cancel(list(pending.values()))
         raise
+
+
+class FitManyError(RuntimeError):
+    """A fit of :func:`fit_many` failed: the message names its position and recordings; the
+    original exception is ``__cause__``.
+
+    Attributes:
+        index: position of the failed fit (of its group of recordings) in the input.
+        recordings: the recordings of that fit.
+    """
+
+    def __init__(self, index: int, recordings: list[Any], cause: BaseException) -> None:
+        self.index = index
+        self.recordings = recordings
+        super().__init__(f"fit {index} failed: {type(cause).__name__}: {cause}\n  recordings {index}: {recordings!r}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_fit_many_error, (self.index, self.recordings, self.args[0]))
+
+
+def _fit_many_error(index: int, recordings: list[Any], message: str) -> FitManyError:
+    """Unpickle a :class:`FitManyError` (its message keeps the cause)."""
+    e = FitManyError.__new__(FitManyError)
+    e.index = index
+    e.recordings = recordings
+    RuntimeError.__init__(e, message)
+    return e
+
+
+def _fit_one(recordings: list[Any], options: dict[str, Any]) -> dict[str, Any]:
+    """One fit (one Dask task, or one local step)."""
+    return _posture.fit(recordings, **options)
+
+
+# The columns of fit_many's table besides the fitted parameters: (column, path in the fit's
+# dict). Means over the trials (recorded) and over the seeds (fitted).
+_TABLE_COLUMNS = [
+    ("objective", ("objective",)),
+    ("evaluations", ("evaluations",)),
+    ("recorded_rms_mm", ("recorded", "rms_mm", "mean")),
+    ("fitted_rms_mm", ("fitted", "rms_mm", "mean")),
+    ("recorded_mean_speed_mm_s", ("recorded", "mean_speed_mm_s", "mean")),
+    ("fitted_mean_speed_mm_s", ("fitted", "mean_speed_mm_s", "mean")),
+    ("recorded_critical_time_s", ("recorded", "critical_time_s", "mean")),
+    ("fitted_critical_time_s", ("fitted", "critical_time_s", "mean")),
+]
+
+
+def _get(d: Any, path: tuple[str, ...]) -> Any:
+    for k in path:
+        if d is None:
+            return None
+        d = d[k]
+    return d
+
+
+def fit_many(
+    recordings: Iterable[Any],
+    *,
+    client: Any = None,
+    progress: bool = True,
+    **fit_options: Any,
+) -> Any:
+    """One :func:`posture.fit` per trial or per subject, and the population as a table.
+
+    Args:
+        recordings: one item per fit: a recording (a BDS path, or ``(ap_m, rate_hz)``) for
+            one fit per trial, or a list of recordings (a subject's trials) for one fit per
+            subject.
+        client: a ``dask.distributed.Client`` (one task per fit, each fit on one worker
+            thread unless ``threads`` is given), or None to fit one after another here, each
+            fit using every core.
+        progress: show progress (tqdm when installed, else a counter on stderr).
+        **fit_options: passed to :func:`posture.fit` (``scenario``, ``params``, ``seeds``,
+            ``budget``, ``bounds``, ``height``, ``mass``, ...), the same for every fit.
+
+    Returns:
+        The table, one row per fit: ``recordings`` (the files joined by ``;``), one column
+        per fitted parameter, ``objective``, ``evaluations``, ``termination``, and the
+        recorded against fitted means of the AP RMS, mean speed and SDF critical time: a
+        pandas ``DataFrame`` when pandas is installed, else a dict of numpy arrays (and a
+        list for the text columns).
+
+    Raises:
+        FitManyError: a fit failed; names its position and recordings, with the original
+            exception as ``__cause__``. The other Dask futures are cancelled.
+        KeyboardInterrupt: Ctrl-C (the local fit stops after its evaluation in progress; the
+            Dask futures are cancelled).
+    """
+    groups = [list(r) if isinstance(r, list) else [r] for r in recordings]
+    bar = _Progress(len(groups), progress)
+    results: list[Any] = [None] * len(groups)
+    try:
+        if client is None:
+            for i, g in enumerate(groups):
+                try:
+                    results[i] = _fit_one(g, fit_options)
+                except (ValueError, RuntimeError) as e:
+                    raise FitManyError(i, g, e) from e
+                bar.update(i + 1)
+        else:
+            from dask.distributed import as_completed
+
+            options = dict(fit_options)
+            options.setdefault("threads", 1)
+            token = uuid.uuid4().hex
+            keys = [f"posture-fit-{token}-{i}" for i in range(len(groups))]
+            futures = client.map(_fit_one, groups, [options] * len(groups), key=keys, pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            pending = dict(zip(keys, futures))
+            try:
+                for f, r in as_completed(futures, with_results=True, raise_errors=False):
+                    i = index[f.key]
+                    if f.status == "error":
+                        raise FitManyError(i, groups[i], r[1]) from r[1]
+                    results[i] = r
+                    del pending[f.key]
+                    bar.update(len(groups) - len(pending))
+            except BaseException:
+                client.cancel(list(pending.values()))
+                raise
+    finally:
+        bar.close()
+    return _table(groups, results)
+
+
+def _table(groups: list[list[Any]], results: list[dict[str, Any]]) -> Any:
+    import numpy as np
+
+    names: list[str] = []
+    for r in results:
+        for p in r["params"]:
+            if p["name"] not in names:
+                names.append(p["name"])
+    cols: dict[str, Any] = {"recordings": [";".join(str(x) if not isinstance(x, tuple) else "<array>" for x in g) for g in groups]}
+    for n in names:
+        cols[n] = np.array([next((p["value"] for p in r["params"] if p["name"] == n), np.nan) for r in results])
+    for col, path in _TABLE_COLUMNS:
+        vals = [_get(r, path) for r in results]
+        cols[col] = np.array([np.nan if v is None else v for v in vals], dtype=float)
+    cols["termination"] = [r["termination"] for r in results]
+    try:
+        import pandas as pd
+    except ImportError:
+        return cols
+    return pd.DataFrame(cols)
