@@ -34,7 +34,11 @@ import posture
 
 
 def _scenarios(n: int, duration: float) -> list[posture.Scenario]:
-    return [posture.Scenario(duration=duration, seed=i, noise=0.0006 * (1 + i % 4)) for i in range(n)]
+    # NQR runs (the workload of a population fit: about 0.5 s per 60 s run), white state noise.
+    return [
+        posture.Scenario(duration=duration, seed=i, noise=0.0006 * (1 + i % 4), controller="nqr", noise_input="state")
+        for i in range(n)
+    ]
 
 
 def _timed(fn):
