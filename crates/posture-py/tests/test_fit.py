@@ -57,3 +57,15 @@ def test_fit_errors_are_value_errors_naming_the_parameter():
         posture.fit(rec, budget=0)
     with pytest.raises(ValueError, match="height"):
         posture.fit(rec, height=1.7)
+
+
+def test_a_fit_result_pickles_back_equal():
+    import pickle
+
+    truth = posture.simulate(_lqr_torque().replace(seed=98))
+    r = posture.fit([(truth.cop, 100.0)], _lqr_torque(), params=["noise"], seeds=2, budget=3)
+    back = pickle.loads(pickle.dumps(r))
+    assert back.keys() == r.keys()
+    assert back["scenario"] == r["scenario"]
+    back.pop("scenario"), r.pop("scenario")
+    assert back == r
