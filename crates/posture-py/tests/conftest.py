@@ -10,10 +10,18 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
 import pytest
+
+# The Ctrl-C tests need SIGINT to reach Python. A shell that starts a job in the background
+# without job control (`cmd &` in a script, nohup) starts it with SIGINT ignored, and Python
+# then installs no KeyboardInterrupt handler, neither here nor in the interpreters these tests
+# start (an ignored signal stays ignored across exec; a handled one is reset to the default).
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 PKG_ROOT = Path(__file__).resolve().parents[1]
