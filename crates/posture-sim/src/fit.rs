@@ -54,7 +54,7 @@ use posture_metrics::{
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run, Recorder, StepRecord};
+use crate::closed_loop::{run, Recorder, RunSummary, StepRecord};
 use crate::error::{Result, SimError};
 use crate::scenario::{NoiseInput, Scenario};
 
@@ -564,6 +564,47 @@ impl Recorder for CopOnly {
     }
 }
 
+/// Run `scenario` with seeds `seed, seed + 1, ..., + n - 1` on `pool`, keeping each run's
+/// summary and COP (the seed set of one evaluation, and of [`scenario_features`]).
+fn run_seeds(
+    pool: &rayon::ThreadPool,
+    scenario: &Scenario,
+    n: usize,
+    stop: Option<&AtomicBool>,
+) -> Result<Vec<(RunSummary, Vec<f64>)>> {
+    pool.install(|| {
+        (0..n as u64)
+            .into_par_iter()
+            .map(|i| {
+                let sc = Scenario {
+                    seed: scenario.seed.wrapping_add(i),
+                    ..scenario.clone()
+                };
+                let mut rec = CopOnly::default();
+                let summary = run(&sc, &mut rec, stop)?;
+                Ok((summary, rec.0))
+            })
+            .collect()
+    })
+}
+
+/// Mean joint-angle SDs of a non-empty set of runs.
+fn mean_joint_sds<'r>(runs: impl ExactSizeIterator<Item = &'r RunSummary> + Clone) -> JointSds {
+    let n = runs.len() as f64;
+    JointSds {
+        ankle_sd_deg: runs.clone().map(|r| r.metrics.ankle.sd_deg).sum::<f64>() / n,
+        hip_sd_deg: runs.map(|r| r.metrics.hip.sd_deg).sum::<f64>() / n,
+    }
+}
+
+/// A worker pool of `threads` threads (0: one per core).
+fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| SimError::invalid("threads", threads, e.to_string()))
+}
+
 struct Search<'a> {
     base: &'a Scenario,
     params: &'a [FitParam],
@@ -641,23 +682,7 @@ impl Search<'_> {
     fn simulate(&self, s: &Scenario) -> Result<Evaluation> {
         s.validate()?;
         let n = self.settings.seeds;
-        let stop = self.stop;
-        let runs: Vec<Result<(crate::closed_loop::RunSummary, Vec<f64>)>> =
-            self.pool.install(|| {
-                (0..n as u64)
-                    .into_par_iter()
-                    .map(|i| {
-                        let sc = Scenario {
-                            seed: s.seed.wrapping_add(i),
-                            ..s.clone()
-                        };
-                        let mut rec = CopOnly::default();
-                        let summary = run(&sc, &mut rec, stop)?;
-                        Ok((summary, rec.0))
-                    })
-                    .collect()
-            });
-        let runs = runs.into_iter().collect::<Result<Vec<_>>>()?;
+        let runs = run_seeds(&self.pool, s, n, self.stop)?;
         let falls = runs.iter().filter(|(r, _)| r.fell).count();
         if falls > 0 {
             return Ok(Evaluation {
@@ -675,17 +700,11 @@ impl Search<'_> {
             .collect::<Result<Vec<_>>>()?;
         let stats = FeatureStats::of(&features);
         let (cost, terms) = objective(&stats, self.recorded, &self.settings.weights);
-        let mean = |g: &dyn Fn(&crate::closed_loop::RunSummary) -> f64| {
-            runs.iter().map(|(r, _)| g(r)).sum::<f64>() / n as f64
-        };
         Ok(Evaluation {
             cost,
             terms: Some(terms),
             stats: Some(stats),
-            joints: Some(JointSds {
-                ankle_sd_deg: mean(&|r| r.metrics.ankle.sd_deg),
-                hip_sd_deg: mean(&|r| r.metrics.hip.sd_deg),
-            }),
+            joints: Some(mean_joint_sds(runs.iter().map(|(r, _)| r))),
             falls,
         })
     }
@@ -830,20 +849,7 @@ pub fn fit(
     stop: Option<&AtomicBool>,
 ) -> Result<FitReport> {
     check_settings(base, settings, trials)?;
-    let recorded_features = trials
-        .iter()
-        .map(|t| {
-            sway_features(&t.ap_m, t.rate_hz, settings.lowpass_hz).map_err(|e| match e {
-                SimError::InvalidParameter { name, value, valid } => SimError::InvalidParameter {
-                    name: format!("{name} of {}", t.name),
-                    value,
-                    valid,
-                },
-                e => e,
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let recorded = FeatureStats::of(&recorded_features);
+    let recorded = recorded_features(trials, settings.lowpass_hz)?;
     let longest = trials.iter().map(|t| t.ap_m.len()).max().unwrap_or(0);
     let mut base = base.clone();
     base.timing.duration_s = longest as f64 * base.timing.dt_s;
@@ -859,10 +865,7 @@ pub fn fit(
                 .map_or_else(|| p.default_bounds(base.timing.dt_s), |b| (b.1, b.2))
         })
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(settings.threads)
-        .build()
-        .map_err(|e| SimError::invalid("threads", settings.threads, e.to_string()))?;
+    let pool = pool(settings.threads)?;
     let search = Search {
         base: &base,
         params: &params,
@@ -1003,25 +1006,7 @@ pub fn scenario_features(
     crate::limits::check_seeds("seeds", seeds as u64)?;
     crate::limits::check_threads("threads", threads as u64)?;
     scenario.validate()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| SimError::invalid("threads", threads, e.to_string()))?;
-    let runs: Vec<Result<(crate::closed_loop::RunSummary, Vec<f64>)>> = pool.install(|| {
-        (0..seeds as u64)
-            .into_par_iter()
-            .map(|i| {
-                let sc = Scenario {
-                    seed: scenario.seed.wrapping_add(i),
-                    ..scenario.clone()
-                };
-                let mut rec = CopOnly::default();
-                let summary = run(&sc, &mut rec, None)?;
-                Ok((summary, rec.0))
-            })
-            .collect()
-    });
-    let runs = runs.into_iter().collect::<Result<Vec<_>>>()?;
+    let runs = run_seeds(&pool(threads)?, scenario, seeds, None)?;
     let standing: Vec<_> = runs.iter().filter(|(r, _)| !r.fell).collect();
     let falls = runs.len() - standing.len();
     if standing.is_empty() {
@@ -1036,19 +1021,7 @@ pub fn scenario_features(
         .iter()
         .map(|(_, cop)| sway_features(cop, rate, lowpass_hz))
         .collect::<Result<Vec<_>>>()?;
-    let n = standing.len() as f64;
-    let joints = JointSds {
-        ankle_sd_deg: standing
-            .iter()
-            .map(|(r, _)| r.metrics.ankle.sd_deg)
-            .sum::<f64>()
-            / n,
-        hip_sd_deg: standing
-            .iter()
-            .map(|(r, _)| r.metrics.hip.sd_deg)
-            .sum::<f64>()
-            / n,
-    };
+    let joints = mean_joint_sds(standing.iter().map(|(r, _)| r));
     Ok((FeatureStats::of(&features), joints, falls))
 }
 
@@ -1070,7 +1043,16 @@ pub fn recorded_features(
     }
     let f = trials
         .iter()
-        .map(|t| sway_features(&t.ap_m, t.rate_hz, lowpass_hz))
+        .map(|t| {
+            sway_features(&t.ap_m, t.rate_hz, lowpass_hz).map_err(|e| match e {
+                SimError::InvalidParameter { name, value, valid } => SimError::InvalidParameter {
+                    name: format!("{name} of {}", t.name),
+                    value,
+                    valid,
+                },
+                e => e,
+            })
+        })
         .collect::<Result<Vec<_>>>()?;
     Ok(FeatureStats::of(&f))
 }

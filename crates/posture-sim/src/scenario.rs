@@ -299,15 +299,16 @@ pub struct Scenario {
 /// The default young adult is the fit (`posture-cli fit`, LQR, parameters `q`, `noise` and
 /// `noise_tau`, 10 seeds, delays held at 0.1 s each way) to the six eyes-open, firm-surface
 /// trials of the two young adults of the shared recordings (`data/bds` BDS00001-3 and
-/// BDS00139-141), rounded: the fit gave `q = 4.39`, `σ = 0.00250`, `τ = 29.6 s`. The README
+/// BDS00139-141), rounded: the fit gave `q = 4.1-4.4` (the distance is flat in `q`),
+/// `σ = 0.00250`, `τ = 29.6-29.7 s`. The README
 /// gives the command, and what the fit does and does not match.
 pub const DEFAULT_NOISE: f64 = 0.0025;
 
-/// The default scenario's torque-noise time constant, s (the fit's 29.6 s, rounded): the
+/// The default scenario's torque-noise time constant, s (the fit's 29.7 s, rounded): the
 /// motor noise drifts over tens of seconds, slower than the body's sway.
 pub const DEFAULT_NOISE_TAU_S: f64 = 30.0;
 
-/// The default scenario's COP weight `q` (LQR; the fit's 4.39, rounded).
+/// The default scenario's COP weight `q` (LQR; the fit's 4.1-4.4, rounded).
 pub const DEFAULT_Q: f64 = 4.0;
 
 /// The state-noise level of the `mihelj2003` scenario (white noise on the four states, the
