@@ -35,6 +35,7 @@ pub mod noise;
 pub mod overrides;
 pub mod perturbation;
 pub mod poles;
+pub mod reproduce;
 pub mod response;
 pub mod scenario;
 pub mod summary;
