@@ -308,7 +308,7 @@ pub fn sdf_grid_s() -> Vec<f64> {
 /// The SDF at lag `tau` by interpolation between the sampled lags, linear in `log S` against
 /// `log τ` (the SDF is a power law locally); below the first non-zero lag, the power law of
 /// the first two.
-fn sdf_at(curve: &SdfCurve, tau: f64) -> f64 {
+pub(crate) fn sdf_at(curve: &SdfCurve, tau: f64) -> f64 {
     let lags = &curve.lags_s;
     let msd = &curve.msd_mm2;
     let floor = f64::MIN_POSITIVE;
@@ -566,7 +566,7 @@ impl Recorder for CopOnly {
 
 /// Run `scenario` with seeds `seed, seed + 1, ..., + n - 1` on `pool`, keeping each run's
 /// summary and COP (the seed set of one evaluation, and of [`scenario_features`]).
-fn run_seeds(
+pub(crate) fn run_seeds(
     pool: &rayon::ThreadPool,
     scenario: &Scenario,
     n: usize,
@@ -598,7 +598,7 @@ fn mean_joint_sds<'r>(runs: impl ExactSizeIterator<Item = &'r RunSummary> + Clon
 }
 
 /// A worker pool of `threads` threads (0: one per core).
-fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+pub(crate) fn pool(threads: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

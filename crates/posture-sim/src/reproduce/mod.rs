@@ -148,7 +148,28 @@ pub struct ReproSettings {
     pub fit_budget: Option<usize>,
     /// Verdict thresholds.
     pub thresholds: Thresholds,
+    /// Only these claims (ids of [`CLAIM_IDS`]); empty: every claim of the selected papers.
+    pub claims: Vec<String>,
 }
+
+/// Every claim's id, in the report's order.
+pub const CLAIM_IDS: [&str; 15] = [
+    "li2012.table_magnitudes",
+    "li2012.ankle_exceeds_hip_small_noise",
+    "li2012.nqr_hip_exceeds_ankle_large_noise",
+    "li2012.lqr_ankle_exceeds_hip_always",
+    "li2012.nqr_less_energy",
+    "li2012.stands_with_delays",
+    "li2012.sdf_two_regions",
+    "li2012.sdf_delay_effect",
+    "li2012.fig9_fit",
+    "li2012.size_dependent_strategy",
+    "mihelj2003.open_loop_poles",
+    "mihelj2003.only_pendulum_poles_move",
+    "mihelj2003.command_leads_torque_100ms",
+    "mihelj2003.ankle_then_hip_strategy",
+    "realdata.default_scenario",
+];
 
 impl Default for ReproSettings {
     fn default() -> Self {
@@ -159,6 +180,7 @@ impl Default for ReproSettings {
             threads: 0,
             fit_budget: None,
             thresholds: Thresholds::default(),
+            claims: Vec::new(),
         }
     }
 }
@@ -195,8 +217,22 @@ impl ReproSettings {
         self.fit_budget.unwrap_or(if self.quick { 20 } else { 60 })
     }
 
+    /// Whether claim `id` is wanted (by `claims`; the paper selection is applied separately).
+    pub fn wants(&self, id: &str) -> bool {
+        self.claims.is_empty() || self.claims.iter().any(|c| c == id)
+    }
+
     /// Check every setting; the error names it, its value and the valid range.
     pub fn validate(&self) -> Result<()> {
+        for c in &self.claims {
+            if !CLAIM_IDS.contains(&c.as_str()) {
+                return Err(SimError::invalid(
+                    "claims",
+                    c,
+                    format!("claim ids among {}", CLAIM_IDS.join(", ")),
+                ));
+            }
+        }
         let s = self.seeds();
         if !(2..=MAX_SEEDS).contains(&s) {
             return Err(SimError::invalid(
@@ -599,8 +635,10 @@ pub fn reproduce(
                 break;
             }
             let (claim, figs) = p(&ctx, &runs)?;
-            claims.push(claim);
-            figures.extend(figs);
+            if settings.wants(&claim.id) {
+                claims.push(claim);
+                figures.extend(figs);
+            }
             tick();
         }
     }

@@ -1,9 +1,493 @@
-//! Claims of `realdata` (being written).
+//! Claims set beside the shared force-plate recordings: the default scenario against the
+//! recorded young adults (`realdata.default_scenario`) and the first paper's Fig. 9 match
+//! (`li2012.fig9_fit`, with what this project's own fit finds instead).
+//!
+//! Both sides are compared as the fit compares them ([`crate::fit`]): the AP COP low-pass
+//! filtered at 10 Hz (the data set's own filter), the SDF on the fit's 31 log-spaced lags from
+//! 0.01 to 10 s, RMS about the mean, mean speed, Welch mean frequency, and the Collins-De Luca
+//! critical point.
 
-use super::{Context, Pending, Study};
+use posture_metrics::SdfCurve;
+use serde_json::json;
+
+use super::figure::{Figure, Panel, Series, SeriesStyle};
+use super::li2012::{LiCondition, FIG9_DT_S};
+use super::stats::Estimate;
+use super::verdict::Check;
+use super::{Claim, ConditionResult, Context, DelayReading, Pending, RunId, Runs, Study};
 use crate::error::Result;
+use crate::fit::{self, FitParam, FitSettings, RecordedTrial, SwayFeatures};
+use crate::scenario::Scenario;
 
-/// Plan this module's claims.
-pub fn plan<'a>(_ctx: &Context<'_>, _study: &mut Study) -> Result<Vec<Pending<'a>>> {
-    Ok(Vec::new())
+/// One feature of a series (absent where it does not exist).
+type Feature = dyn Fn(&SwayFeatures) -> Option<f64>;
+
+/// The cutoff both sides are filtered at, Hz.
+pub const LOWPASS_HZ: f64 = posture_metrics::BDS_LOWPASS_HZ;
+
+/// The SDF comparison lags, s (the fit's grid).
+pub fn grid() -> Vec<f64> {
+    fit::sdf_grid_s()
+}
+
+/// An SDF curve at the grid's lags (log-log interpolation, as the fit does).
+pub fn sdf_on_grid(curve: &SdfCurve, grid: &[f64]) -> Vec<f64> {
+    if curve.lags_s.len() < 3 {
+        return vec![f64::NAN; grid.len()];
+    }
+    grid.iter().map(|&t| fit::sdf_at(curve, t)).collect()
+}
+
+/// Length of the first subject's longest trial, s (0 without recordings).
+pub fn recorded_duration_s(ctx: &Context<'_>) -> f64 {
+    ctx.recordings
+        .first()
+        .map(|s| {
+            s.trials
+                .iter()
+                .map(|t| t.ap_m.len() as f64 / t.rate_hz)
+                .fold(0.0, f64::max)
+        })
+        .unwrap_or(0.0)
+}
+
+/// `sqrt(mean_j ln(sim_j / rec_j)^2)` over the lags where both are positive: how far apart two
+/// SDF curves are on log-log axes (ln 2 = a factor 2 everywhere).
+pub fn sdf_log_rms(sim: &[f64], rec: &[f64]) -> Option<f64> {
+    let d: Vec<f64> = sim
+        .iter()
+        .zip(rec)
+        .filter(|(s, r)| **s > 0.0 && **r > 0.0 && s.is_finite() && r.is_finite())
+        .map(|(s, r)| (s / r).ln().powi(2))
+        .collect();
+    (!d.is_empty()).then(|| (d.iter().sum::<f64>() / d.len() as f64).sqrt())
+}
+
+/// The features of simulated COP series (m, at `rate_hz`), filtered as the fit filters.
+fn features_of(cops: &[&Vec<f64>], rate_hz: f64) -> Vec<SwayFeatures> {
+    cops.iter()
+        .filter_map(|c| fit::sway_features(c, rate_hz, Some(LOWPASS_HZ)).ok())
+        .collect()
+}
+
+/// The recorded features of trials (filtered as the fit filters), per trial.
+fn recorded(trials: &[RecordedTrial]) -> Result<Vec<SwayFeatures>> {
+    trials
+        .iter()
+        .map(|t| fit::sway_features(&t.ap_m, t.rate_hz, Some(LOWPASS_HZ)))
+        .collect()
+}
+
+fn mean_grid(f: &[SwayFeatures]) -> Vec<f64> {
+    let g = f.first().map_or(0, |x| x.sdf_grid_mm2.len());
+    (0..g)
+        .map(|j| f.iter().map(|x| x.sdf_grid_mm2[j]).sum::<f64>() / f.len() as f64)
+        .collect()
+}
+
+fn band(f: &[SwayFeatures]) -> (Vec<f64>, Vec<f64>) {
+    let g = f.first().map_or(0, |x| x.sdf_grid_mm2.len());
+    (
+        (0..g)
+            .map(|j| {
+                f.iter()
+                    .map(|x| x.sdf_grid_mm2[j])
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect(),
+        (0..g)
+            .map(|j| f.iter().map(|x| x.sdf_grid_mm2[j]).fold(0.0, f64::max))
+            .collect(),
+    )
+}
+
+fn sdf_series(label: &str, f: &[SwayFeatures], color: usize, style: SeriesStyle) -> Series {
+    let (lo, hi) = band(f);
+    Series {
+        label: label.into(),
+        x: grid(),
+        y: mean_grid(f),
+        low: Some(lo),
+        high: Some(hi),
+        style,
+        color,
+    }
+}
+
+/// Plan `realdata.default_scenario`.
+pub fn plan<'a>(ctx: &Context<'_>, study: &mut Study) -> Result<Vec<Pending<'a>>> {
+    if !ctx.settings.wants("realdata.default_scenario") {
+        return Ok(Vec::new());
+    }
+    let mut s = Scenario::default();
+    s.timing.duration_s = ctx.duration_s;
+    let ids = study.seeds(&s, ctx.seeds, true);
+    Ok(vec![Box::new(move |ctx, runs| {
+        default_scenario(ctx, runs, &s, &ids)
+    })])
+}
+
+fn default_scenario(
+    ctx: &Context<'_>,
+    runs: &Runs,
+    s: &Scenario,
+    ids: &[RunId],
+) -> Result<(Claim, Vec<Figure>)> {
+    let f = ctx.settings.thresholds.realdata_factor;
+    let all = runs.all(ids);
+    let ok: Vec<_> = all.iter().filter(|r| !r.summary.fell).collect();
+    let cops: Vec<&Vec<f64>> = ok.iter().filter_map(|r| r.cop_m.as_ref()).collect();
+    let sim = features_of(&cops, 1.0 / s.timing.dt_s);
+    let est = |g: &dyn Fn(&SwayFeatures) -> Option<f64>| {
+        Estimate::of(&sim.iter().filter_map(g).collect::<Vec<_>>())
+    };
+    let ankle_sd = Estimate::of(
+        &ok.iter()
+            .map(|r| r.summary.metrics.ankle.sd_deg)
+            .collect::<Vec<_>>(),
+    );
+    let hip_sd = Estimate::of(
+        &ok.iter()
+            .map(|r| r.summary.metrics.hip.sd_deg)
+            .collect::<Vec<_>>(),
+    );
+    let statement = "The default scenario (`posture-cli simulate` with no flags: the fitted young \
+        adult, winter body, LQR q = 4, band-limited motor noise, 0.1 s delays each way) sways like \
+        the shared recordings of two young adults (eyes open, firm surface): AP RMS, mean speed, \
+        mean frequency, the SDF's critical point, and the joint-angle SDs. Ours: the AP RMS, mm.";
+    if ctx.recordings.is_empty() {
+        let c = ConditionResult::from_checks(
+            "winter",
+            DelayReading::NotApplicable,
+            "no recordings",
+            est(&|x| Some(x.rms_mm)),
+            "No recordings were given (posture-cli reproduce --recordings DIR).",
+            vec![Check::not_testable(
+                "every metric",
+                "no recordings were given",
+            )],
+        );
+        let claim = Claim::from_conditions(
+            "realdata.default_scenario",
+            "realdata",
+            statement,
+            json!(null),
+            vec![c],
+            "",
+        );
+        return Ok((claim, Vec::new()));
+    }
+    let mut conditions = Vec::new();
+    let mut panels = Vec::new();
+    let mut pooled: Vec<RecordedTrial> = Vec::new();
+    let mut groups: Vec<(String, Vec<RecordedTrial>)> = ctx
+        .recordings
+        .iter()
+        .map(|s| (s.label.clone(), s.trials.clone()))
+        .collect();
+    for g in &groups {
+        pooled.extend(g.1.iter().cloned());
+    }
+    if groups.len() > 1 {
+        groups.insert(0, ("all subjects pooled".into(), pooled));
+    }
+    let mut headline_paper = None;
+    for (label, trials) in &groups {
+        let rec = recorded(trials)?;
+        let mean = |g: &dyn Fn(&SwayFeatures) -> Option<f64>| {
+            let v: Vec<f64> = rec.iter().filter_map(g).collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let metrics: [(&str, &Feature); 5] = [
+            ("AP RMS, mm", &|x| Some(x.rms_mm)),
+            ("AP mean speed, mm/s", &|x| Some(x.mean_speed_mm_s)),
+            ("AP mean frequency, Hz", &|x| Some(x.mean_freq_hz)),
+            ("SDF critical time, s", &|x| x.critical_time_s),
+            ("SDF at the critical point, mm^2", &|x| x.critical_msd_mm2),
+        ];
+        let mut checks = Vec::new();
+        for (name, g) in metrics {
+            match mean(g) {
+                Some(p) => checks.push(Check::within_factor(name, est(g), p, f)),
+                None => checks.push(Check::not_testable(name, "the recordings have no value")),
+            }
+        }
+        if headline_paper.is_none() {
+            headline_paper = mean(&|x| Some(x.rms_mm));
+        }
+        for (name, e) in [
+            ("ankle angle SD, deg", ankle_sd),
+            ("hip angle SD, deg", hip_sd),
+        ] {
+            let mut c = Check::not_testable(
+                name,
+                "the recordings have no joint angles (force plate only); ours is reported",
+            );
+            c.ours = e;
+            checks.push(c);
+        }
+        let falls = all.len() - ok.len();
+        conditions.push(ConditionResult::from_checks(
+            "winter",
+            DelayReading::NotApplicable,
+            format!("default scenario against {label} ({} trials)", trials.len()),
+            est(&|x| Some(x.rms_mm)),
+            format!(
+                "Both sides low-pass filtered at {LOWPASS_HZ} Hz; {} of {} seeds fell.",
+                falls,
+                all.len()
+            ),
+            checks,
+        ));
+        panels.push(Panel {
+            title: label.clone(),
+            x_label: "lag, s".into(),
+            y_label: "SDF, mm^2".into(),
+            x_log: true,
+            y_log: true,
+            series: vec![
+                sdf_series(
+                    "recorded (mean, range over trials)",
+                    &rec,
+                    1,
+                    SeriesStyle::Line,
+                ),
+                sdf_series(
+                    "default scenario (mean, range over seeds)",
+                    &sim,
+                    0,
+                    SeriesStyle::Dashed,
+                ),
+            ],
+            ..Panel::default()
+        });
+    }
+    let name = "realdata_default_scenario".to_string();
+    let mut claim = Claim::from_conditions(
+        "realdata.default_scenario",
+        "realdata",
+        statement,
+        headline_paper.map_or(json!(null), |v| json!(v)),
+        conditions,
+        "The model cannot match the recorded mean speed with physiological delays: its COP has too much power above 2 Hz (see README, 'The default scenario').",
+    );
+    claim.figures = vec![name.clone()];
+    let fig = Figure {
+        name,
+        title: "The default scenario beside the recordings: SDF".into(),
+        caption: format!(
+            "AP COP SDF (both low-pass filtered at {LOWPASS_HZ} Hz) of the recorded trials and of {} \
+             seeds of the default scenario ({} s each), mean and range.",
+            ctx.seeds, ctx.duration_s
+        ),
+        columns: panels.len().min(3),
+        panels,
+    };
+    Ok((claim, vec![fig]))
+}
+
+/// `li2012.fig9_fit`: q = 15, 125 ms, noise 0.005, against the first subject's recordings; and
+/// this project's fit of the same recordings.
+pub(crate) fn fig9_fit(
+    ctx: &Context<'_>,
+    runs: &Runs,
+    plan: &[(LiCondition, Vec<RunId>)],
+) -> Result<(Claim, Vec<Figure>)> {
+    let statement =
+        "Fig. 9 (Sec. VI): with q = 15, a 125 ms delay and noise 0.005 the mean of ten \
+        simulated SDFs \"can be matched closely to the experimental one\" of a young adult. Ours: \
+        the RMS over the 31 comparison lags (0.01-10 s) of ln(simulated / recorded SDF), per seed, \
+        against the first shared subject's eyes-open firm-surface trials (ln 2 = a factor 2 at \
+        every lag).";
+    let th = ctx.settings.thresholds.sdf_match_factor.ln();
+    let Some(subject) = ctx.recordings.first() else {
+        let c = ConditionResult::from_checks(
+            "li2012",
+            DelayReading::EachWay,
+            "no recordings",
+            None,
+            "No recordings were given (posture-cli reproduce --recordings DIR).",
+            vec![Check::not_testable(
+                "SDF distance",
+                "no recordings were given",
+            )],
+        );
+        let claim = Claim::from_conditions(
+            "li2012.fig9_fit",
+            "li2012",
+            statement,
+            json!(null),
+            vec![c],
+            "",
+        );
+        return Ok((claim, Vec::new()));
+    };
+    let rec = recorded(&subject.trials)?;
+    let rec_grid = mean_grid(&rec);
+    let mut conditions = Vec::new();
+    let mut panels = Vec::new();
+    for (c, ids) in plan {
+        let all = runs.all(ids);
+        let ok: Vec<_> = all.iter().filter(|r| !r.summary.fell).collect();
+        let cops: Vec<&Vec<f64>> = ok.iter().filter_map(|r| r.cop_m.as_ref()).collect();
+        let sim = features_of(&cops, 1.0 / FIG9_DT_S);
+        let d: Vec<f64> = sim
+            .iter()
+            .filter_map(|x| sdf_log_rms(&x.sdf_grid_mm2, &rec_grid))
+            .collect();
+        let e = Estimate::of(&d);
+        let check = if sim.is_empty() {
+            Check::not_testable("SDF distance", "every seed fell")
+        } else {
+            Check::below("RMS of ln(simulated / recorded SDF)", e, th)
+        };
+        let mean_ratio = sdf_log_rms(&mean_grid(&sim), &rec_grid);
+        conditions.push(ConditionResult::from_checks(
+            match c.body {
+                super::li2012::LiBody::Printed => "li2012",
+                super::li2012::LiBody::Realistic => "winter",
+            },
+            c.reading,
+            cond_label(*c),
+            e,
+            format!(
+                "The mean simulated SDF is {} from the recorded one (RMS of ln ratio); {} of {} seeds stood.",
+                mean_ratio.map_or("undefined".into(), |v| format!("a factor {:.2}", v.exp())),
+                ok.len(),
+                all.len()
+            ),
+            vec![check],
+        ));
+        panels.push(Panel {
+            title: cond_label(*c),
+            x_label: "lag, s".into(),
+            y_label: "SDF, mm^2".into(),
+            x_log: true,
+            y_log: true,
+            series: vec![
+                sdf_series(
+                    &format!("recorded, {}", subject.label),
+                    &rec,
+                    1,
+                    SeriesStyle::Line,
+                ),
+                sdf_series(
+                    "q 15, 125 ms, noise 0.005 (mean, range)",
+                    &sim,
+                    0,
+                    SeriesStyle::Dashed,
+                ),
+            ],
+            note: if sim.is_empty() {
+                "every seed fell".into()
+            } else {
+                String::new()
+            },
+            ..Panel::default()
+        });
+    }
+    // This project's fit of the same trials: LQR, band-limited motor noise, body scaled to the
+    // subject, q, noise and noise_tau free (the default scenario's fit, for one subject).
+    let mut base = Scenario::default();
+    if let (Some(h), Some(m)) = (subject.height_m, subject.mass_kg) {
+        if let Ok(b) = posture_model::Body::from_height_mass(h, m) {
+            base.body = b;
+        }
+    }
+    let settings = FitSettings {
+        params: vec![FitParam::Q, FitParam::Noise, FitParam::NoiseTau],
+        seeds: ctx.seeds,
+        budget: ctx.settings.fit_budget(),
+        threads: ctx.settings.threads,
+        ..FitSettings::default()
+    };
+    let report = fit::fit(&base, &subject.trials, &settings, &|_, _, _| {}, ctx.stop)?;
+    let pool = fit::pool(ctx.settings.threads)?;
+    let fitted = fit::run_seeds(&pool, &report.scenario, ctx.seeds, ctx.stop)?;
+    let fitted_cops: Vec<&Vec<f64>> = fitted
+        .iter()
+        .filter(|(r, _)| !r.fell)
+        .map(|(_, c)| c)
+        .collect();
+    let fsim = features_of(&fitted_cops, 1.0 / report.scenario.timing.dt_s);
+    let fd: Vec<f64> = fsim
+        .iter()
+        .filter_map(|x| sdf_log_rms(&x.sdf_grid_mm2, &rec_grid))
+        .collect();
+    let fe = Estimate::of(&fd);
+    let params: Vec<String> = report
+        .params
+        .iter()
+        .map(|p| format!("{} = {:.4}", p.name, p.value))
+        .collect();
+    conditions.push(ConditionResult::from_checks(
+        "subject",
+        DelayReading::EachWay,
+        format!(
+            "this project's fit instead: LQR, band-limited motor noise, body scaled to the subject, 100 ms each way; {}",
+            params.join(", ")
+        ),
+        fe,
+        format!(
+            "Fit objective {:.4} after {} evaluations ({}); not the paper's controller, for comparison.",
+            report.objective, report.evaluations, report.termination
+        ),
+        vec![Check::below("RMS of ln(simulated / recorded SDF)", fe, th)],
+    ));
+    panels.push(Panel {
+        title: "this project's fit".into(),
+        x_label: "lag, s".into(),
+        y_label: "SDF, mm^2".into(),
+        x_log: true,
+        y_log: true,
+        series: vec![
+            sdf_series(
+                &format!("recorded, {}", subject.label),
+                &rec,
+                1,
+                SeriesStyle::Line,
+            ),
+            sdf_series(
+                &format!("fit: {}", params.join(", ")),
+                &fsim,
+                0,
+                SeriesStyle::Dashed,
+            ),
+        ],
+        ..Panel::default()
+    });
+    let name = "li2012_fig9_fit".to_string();
+    let mut claim = Claim::from_conditions(
+        "li2012.fig9_fit",
+        "li2012",
+        statement,
+        json!("close match (no number given)"),
+        conditions,
+        "",
+    );
+    claim.figures = vec![name.clone()];
+    let fig = Figure {
+        name,
+        title: "Fig. 9: simulated against recorded SDF".into(),
+        caption: format!(
+            "AP COP SDF, both low-pass filtered at {LOWPASS_HZ} Hz: the first subject's trials (mean \
+             and range) and {} seeds of q = 15, 125 ms, noise 0.005 under each condition (dt {} s), \
+             and of this project's fit.",
+            ctx.seeds, FIG9_DT_S
+        ),
+        columns: 3,
+        panels,
+    };
+    Ok((claim, vec![fig]))
+}
+
+fn cond_label(c: LiCondition) -> String {
+    let b = match c.body {
+        super::li2012::LiBody::Printed => "printed li2012 body",
+        super::li2012::LiBody::Realistic => "realistic winter body",
+    };
+    match c.reading {
+        DelayReading::Loop => format!("{b}, 125 ms loop"),
+        _ => format!("{b}, 125 ms each way"),
+    }
 }
