@@ -655,33 +655,54 @@ pub fn reproduce(
     })
 }
 
-/// The plain explanation of what decides most verdicts (the report's opening).
+/// The fastest unstable open-loop pole of a body's linearization, 1/s (NaN when it cannot be
+/// computed).
+pub fn fastest_pole(body: &posture_model::Body) -> f64 {
+    posture_model::LinearModel::linearize(body)
+        .map(|m| m.poles().iter().map(|p| p.re).fold(f64::NAN, f64::max))
+        .unwrap_or(f64::NAN)
+}
+
+/// The plain explanation of what decides most verdicts (the report's opening); the pole
+/// figures are computed from the two bodies.
 pub fn explanation() -> Vec<String> {
+    let printed = fastest_pole(&posture_model::Body::li2012());
+    let real = fastest_pole(&posture_model::Body::winter());
     vec![
-        "What decides most verdicts is the predictability floor. A controller that sees the body \
-         through a sensory delay and acts through a motor delay cannot respond to the noise drawn \
-         inside one loop delay: that noise is propagated by the open-loop dynamics, and the \
-         upright body is unstable, so it grows as e^(lambda t) with the fastest unstable pole \
-         lambda. The standard deviation of that prediction error bounds the sway of any causal \
-         controller (every run reports it). The printed li2012 body has its trunk's centre of \
-         mass at the top of the trunk with a tiny trunk inertia; its fastest unstable pole is \
-         16.2 1/s against 7.4 1/s for a realistic body, so over a 0.4 s loop (200 ms each way) \
-         the noise grows about 640-fold before feedback can act. At the paper's noise levels \
-         of 0.1 and 0.5 no controller keeps that body upright, and even at 0.01 its centre of \
-         pressure leaves the foot."
+        format!(
+            "What decides most verdicts is the predictability floor. A controller that sees the \
+             body through a sensory delay and acts through a motor delay cannot respond to the \
+             noise drawn inside one loop delay: that noise is propagated by the open-loop \
+             dynamics, and the upright body is unstable, so it grows as e^(lambda t) with the \
+             fastest unstable pole lambda. The standard deviation of that prediction error bounds \
+             the sway of any causal controller (every run reports it). The printed li2012 body \
+             (Table II) has its trunk's centre of mass at the top of the trunk with a tiny trunk \
+             inertia; its fastest unstable pole is {printed:.1} 1/s against {real:.1} 1/s for the \
+             realistic winter body, so over a 0.4 s loop (200 ms each way) the noise grows about \
+             {:.0}-fold before feedback can act (the winter body: {:.0}-fold).",
+            (printed * 0.4).exp(),
+            (real * 0.4).exp()
+        ),
+        "A second thing decides the claims about standing: the paper's noise is white noise added \
+         to the states, and white state noise moves the centre of pressure (which depends on the \
+         joint torques) far more than the angles. At the paper's noise levels the COP of every \
+         body leaves a human foot within seconds even where the angles stay bounded, so the \
+         paper's linear model, which never checked the foot, could report sway for a body that a \
+         force plate would have seen fall."
             .into(),
         "For the paper's numbers to come out, its simulation must have differed from what it \
-         prints in at least one of these ways: a loop delay shorter than two times the stated \
-         delay (our `loop` reading halves it), a noise much smaller than stated per step (for \
-         example sigma applied at each 0.01 s plant step without the sqrt(dt) scaling, or to \
-         dimensionless rates), body parameters other than Table II's, or a linear model allowed \
-         to continue after its centre of pressure left the foot. Each condition below says which \
-         of these readings makes a claim hold."
+         prints in at least one of these ways: a loop delay shorter than twice the stated delay \
+         (the `loop` reading halves it), a smaller noise than stated (for example sigma applied \
+         to fewer states than all four, or in other units than the dimensionless states), \
+         body parameters other than Table II's, energies in other units than J, or a linear model \
+         allowed to go on after its centre of pressure left the foot. Each condition below says \
+         which reading makes a claim hold."
             .into(),
         "Every number is a mean over seeds with a 95% interval (Student's t for means, Wilson's \
          score interval for fractions of seeds); a check passes when the whole interval lies on \
          the paper's side of its threshold, fails when it lies on the other side, and is \
-         inconclusive otherwise. The thresholds are settings with documented defaults."
+         inconclusive otherwise (with 3 seeds, in the quick study, many are). The thresholds are \
+         settings with documented defaults."
             .into(),
     ]
 }

@@ -119,8 +119,10 @@ pub fn plan<'a>(ctx: &Context<'_>, study: &mut Study) -> Result<Vec<Pending<'a>>
     if !ctx.settings.wants("realdata.default_scenario") {
         return Ok(Vec::new());
     }
+    // As long as the recordings even in the quick study: the default LQR is cheap, and its
+    // slow motor noise (30 s) makes a shorter run sway less.
     let mut s = Scenario::default();
-    s.timing.duration_s = ctx.duration_s;
+    s.timing.duration_s = ctx.duration_s.max(recorded_duration_s(ctx));
     let ids = study.seeds(&s, ctx.seeds, true);
     Ok(vec![Box::new(move |ctx, runs| {
         default_scenario(ctx, runs, &s, &ids)
@@ -278,7 +280,7 @@ fn default_scenario(
         caption: format!(
             "AP COP SDF (both low-pass filtered at {LOWPASS_HZ} Hz) of the recorded trials and of {} \
              seeds of the default scenario ({} s each), mean and range.",
-            ctx.seeds, ctx.duration_s
+            ctx.seeds, s.timing.duration_s
         ),
         columns: panels.len().min(3),
         panels,
