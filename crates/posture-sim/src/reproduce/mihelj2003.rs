@@ -36,8 +36,11 @@
 //! 0.1 s (the `mihelj2003` scenario). The [`DelayReading::EachWay`] reading is this
 //! project's `--delay 0.1`: 0.1 s sensory plus 0.1 s motor, a 0.2 s loop. The LQG's design
 //! model has the Padé block of the whole loop delay ([`crate::lqg`]), so the poles depend on
-//! the loop delay only. Each claim runs on the paper's `mihelj2003` body and on the
-//! realistic `winter` body; everything else is the `mihelj2003` scenario's.
+//! the loop delay only: the loop split evenly (50 ms sensory + 50 ms motor, the framework's
+//! [`DelayReading::split`]) has the same poles as the paper's 0 + 100 ms and is a separate
+//! condition only of the lead claim, whose lag follows the motor part. Each claim runs on the
+//! paper's `mihelj2003` body and on the realistic `winter` body; everything else is the
+//! `mihelj2003` scenario's.
 
 use nalgebra::Complex;
 use rayon::prelude::*;
@@ -118,15 +121,47 @@ const LOG_FLOOR: f64 = 1e-16;
 struct Cond {
     body: &'static str,
     reading: DelayReading,
+    /// How the delays are placed.
+    placement: Placement,
     pade_order: usize,
 }
 
+/// Where the paper's 0.1 s goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Placement {
+    /// The paper's model: all of it on the command path (sensory 0, motor 0.1 s).
+    Command,
+    /// The whole loop split evenly: 0.05 s sensory, 0.05 s motor ([`DelayReading::split`]).
+    Split,
+    /// 0.1 s each way: a 0.2 s loop.
+    EachWay,
+}
+
 impl Cond {
-    const fn new(body: &'static str, reading: DelayReading) -> Self {
+    /// The paper's model: 0.1 s on the command path ([`DelayReading::Loop`]).
+    const fn paper(body: &'static str) -> Self {
         Self {
             body,
-            reading,
+            reading: DelayReading::Loop,
+            placement: Placement::Command,
             pade_order: PAPER_PADE_ORDER,
+        }
+    }
+
+    /// The 0.1 s loop split evenly between sensing and acting ([`DelayReading::Loop`]).
+    const fn split(body: &'static str) -> Self {
+        Self {
+            placement: Placement::Split,
+            ..Self::paper(body)
+        }
+    }
+
+    /// 0.1 s each way ([`DelayReading::EachWay`]).
+    const fn each_way(body: &'static str) -> Self {
+        Self {
+            reading: DelayReading::EachWay,
+            placement: Placement::EachWay,
+            ..Self::paper(body)
         }
     }
 
@@ -135,20 +170,20 @@ impl Cond {
         self
     }
 
+    fn delays(&self) -> Delays {
+        let (sensory_s, motor_s) = match self.placement {
+            Placement::Command => (0.0, PAPER_DELAY_S),
+            Placement::Split => DelayReading::Loop.split(PAPER_DELAY_S),
+            Placement::EachWay => DelayReading::EachWay.split(PAPER_DELAY_S),
+        };
+        Delays { sensory_s, motor_s }
+    }
+
     /// The `mihelj2003` scenario with this body, delays and Padé order.
     fn scenario(&self) -> Result<Scenario> {
         let mut s = crate::lqg::mihelj2003();
         s.body = Body::preset(self.body)?;
-        s.delays = match self.reading {
-            DelayReading::EachWay => Delays {
-                sensory_s: PAPER_DELAY_S,
-                motor_s: PAPER_DELAY_S,
-            },
-            DelayReading::Loop | DelayReading::NotApplicable => Delays {
-                sensory_s: 0.0,
-                motor_s: PAPER_DELAY_S,
-            },
-        };
+        s.delays = self.delays();
         s.controller.pade_order = self.pade_order;
         s.controller.activation_tau_s = PAPER_ACTIVATION_TAU_S;
         Ok(s)
@@ -160,11 +195,12 @@ impl Cond {
         } else {
             "winter body (realistic)"
         };
-        let delay = match self.reading {
-            DelayReading::EachWay => {
+        let delay = match self.placement {
+            Placement::Command => "100 ms processing delay on the command path (the paper's model)",
+            Placement::Split => "100 ms loop split 50 ms sensory + 50 ms motor",
+            Placement::EachWay => {
                 "100 ms sensory + 100 ms motor (200 ms loop, the each-way reading)"
             }
-            _ => "100 ms processing delay on the command path (the paper's model)",
         };
         let pade = if self.pade_order == PAPER_PADE_ORDER {
             String::new()
@@ -175,9 +211,10 @@ impl Cond {
     }
 
     fn short(&self) -> String {
-        let d = match self.reading {
-            DelayReading::EachWay => "0.1+0.1 s",
-            _ => "0.1 s",
+        let d = match self.placement {
+            Placement::Command => "0+0.1 s",
+            Placement::Split => "0.05+0.05 s",
+            Placement::EachWay => "0.1+0.1 s",
         };
         let pade = if self.pade_order == PAPER_PADE_ORDER {
             String::new()
@@ -265,10 +302,7 @@ fn block_name(b: StateBlock) -> &'static str {
 
 fn open_loop_poles(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)> {
     let t = &ctx.settings.thresholds;
-    let conds = [
-        Cond::new("mihelj2003", DelayReading::Loop),
-        Cond::new("winter", DelayReading::Loop),
-    ];
+    let conds = [Cond::paper("mihelj2003"), Cond::paper("winter")];
     let paper = paper_poles();
     let mut conditions = Vec::new();
     let mut panels = Vec::new();
@@ -474,10 +508,10 @@ fn rel_shift(p: &TaggedPole) -> f64 {
 fn only_pendulum_poles_move(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)> {
     let t = &ctx.settings.thresholds;
     let conds = [
-        Cond::new("mihelj2003", DelayReading::Loop),
-        Cond::new("mihelj2003", DelayReading::EachWay),
-        Cond::new("winter", DelayReading::Loop),
-        Cond::new("winter", DelayReading::EachWay),
+        Cond::paper("mihelj2003"),
+        Cond::each_way("mihelj2003"),
+        Cond::paper("winter"),
+        Cond::each_way("winter"),
     ];
     let mut conditions = Vec::new();
     let mut shift_panels = Vec::new();
@@ -769,11 +803,12 @@ fn lead_runs(ctx: &Context<'_>, cond: &Cond) -> Result<Vec<LeadRun>> {
 fn command_leads_torque(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)> {
     let t = &ctx.settings.thresholds;
     let conds = [
-        Cond::new("mihelj2003", DelayReading::Loop),
-        Cond::new("mihelj2003", DelayReading::EachWay),
-        Cond::new("winter", DelayReading::Loop),
-        Cond::new("winter", DelayReading::EachWay),
-        Cond::new("winter", DelayReading::EachWay).with_pade(6),
+        Cond::paper("mihelj2003"),
+        Cond::split("mihelj2003"),
+        Cond::each_way("mihelj2003"),
+        Cond::paper("winter"),
+        Cond::each_way("winter"),
+        Cond::each_way("winter").with_pade(6),
     ];
     let dt = crate::lqg::mihelj2003().timing.dt_s;
     let mut conditions = Vec::new();
@@ -976,7 +1011,7 @@ fn plan_strategy(ctx: &Context<'_>, study: &mut Study) -> Result<Strategy> {
         ("mihelj2003", ControllerKind::Lqr),
         ("mihelj2003", ControllerKind::Nqr),
     ] {
-        let mut base = Cond::new(body, DelayReading::Loop).scenario()?;
+        let mut base = Cond::paper(body).scenario()?;
         base.controller.kind = controller;
         base.noise.sigma = 0.0;
         base.noise.sensor_sigma = 0.0;
@@ -1190,5 +1225,36 @@ impl Strategy {
         );
         claim.figures = vec![fig.name.clone()];
         Ok((claim, vec![fig]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tabulated roots are those of `Q_4` to their six decimals: `|Q_4(p)|` at a root,
+    /// relative to the size of its terms, is below the rounding's effect (`~1e-6`).
+    #[test]
+    fn pade4_roots_are_roots() {
+        let q = posture_model::pade_coefficients(4).unwrap();
+        for &(re, im) in &PADE4_ROOTS {
+            let p = c(re, im);
+            let (mut v, mut scale) = (c(0.0, 0.0), 0.0);
+            for (k, ck) in q.iter().enumerate() {
+                let term = p.powu(k as u32) * *ck;
+                v += term;
+                scale += term.norm();
+            }
+            assert!(v.norm() / scale < 1e-6, "{p}: {}", v.norm() / scale);
+        }
+    }
+
+    /// The even split of the loop has the paper's design (the LQG models the loop delay).
+    #[test]
+    fn split_and_command_path_share_the_design() {
+        let a = crate::lqg::design(&Cond::paper("mihelj2003").scenario().unwrap()).unwrap();
+        let b = crate::lqg::design(&Cond::split("mihelj2003").scenario().unwrap()).unwrap();
+        assert_eq!(a.gain, b.gain);
+        assert_eq!(Cond::split("winter").delays().sensory_s, 0.05);
     }
 }
