@@ -87,8 +87,8 @@ pub const PADE4_ROOTS: [(f64, f64); 4] = [
 /// constant), so the peak is never clipped.
 pub const MAX_LEAD_LAG_S: f64 = 1.0;
 
-/// Ankle-torque pulse magnitudes of the strategy sweep, N m (the README's sweep runs 1 to
-/// 40 N m: the LQG on the paper's body falls at 40 N m on the pulse's first step).
+/// Ankle-torque pulse magnitudes of the strategy sweep, N m: from 1 N m (linear regime) up to
+/// the 40 N m at which the README's sweep saw every controller fall on the paper's body.
 pub const STRATEGY_MAGNITUDES_NM: [f64; 10] =
     [1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0];
 
@@ -96,13 +96,13 @@ pub const STRATEGY_MAGNITUDES_NM: [f64; 10] =
 /// baseline is upright rest in a noise-free run).
 pub const STRATEGY_PULSE_START_S: f64 = 1.0;
 
-/// Duration of the strategy pulse, s (the README's ankle pulses, and the order of the
-/// perturbations of the paper's reference [5]).
+/// Duration of the strategy pulse, s (the README's ankle-pulse sweeps).
 pub const STRATEGY_PULSE_S: f64 = 0.2;
 
 /// Length of a strategy run, s (or the study's run length when shorter): the peaks of the
-/// response to a 0.2 s pulse come within about 2 s of its start, and the noise-free LQG has
-/// settled to a few percent of them 8 s after (`tests/lqg_loop.rs`).
+/// response to a 0.2 s pulse come within 1.2 s of its start and the noise-free responses of
+/// the LQG, LQR and NQR settle (2% band, [`crate::response`]) within 3 s of it, at 1 and at
+/// 30 N m on both bodies.
 pub const STRATEGY_RUN_S: f64 = 10.0;
 
 /// A fall this soon after the pulse's start, s, is "on the pulse's first step" (one 0.01 s
@@ -387,9 +387,10 @@ fn open_loop_poles(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)> {
                 .join(" and ")
         ));
         let why = format!(
-            "Our delay and activation poles (eigenvalues of the assembled 14-state design \
-             matrix) are within {worst:.1e} of the values the paper's parameters give; the \
-             pendulum poles are {list} 1/s ({unstable} unstable)."
+            "Our delay and activation poles (eigenvalues of the assembled {}-state design \
+             matrix) are within {worst:.1e} (relative) of the values the paper's parameters \
+             give; the pendulum poles are {list} 1/s ({unstable} unstable).",
+            d.plant.a.nrows()
         );
         conditions.push(ConditionResult::from_checks(
             cond.body,
