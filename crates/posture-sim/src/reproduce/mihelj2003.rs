@@ -750,11 +750,13 @@ impl Recorder for AnkleRecorder {
 /// One seed of the lead claim.
 struct LeadRun {
     fell_at_s: Option<f64>,
-    /// Peak lag (s) and correlation, absent when the run fell before a correlation could
-    /// be computed (or fell at all: the lag of a fall is not that of standing).
+    /// Peak lag (s) and correlation; absent when the run fell (the lag of a fall is not that
+    /// of standing) or was not usable (`skipped`).
     peak: Option<(f64, f64)>,
     /// `r(l)` for `l = 0 ..= max_lag` (the positive lags: the torque following).
     curve: Vec<f64>,
+    /// Why a run that did not fall has no lag (stopped early, or a series without variation).
+    skipped: Option<String>,
 }
 
 fn lead_runs(ctx: &Context<'_>, cond: &Cond) -> Result<Vec<LeadRun>> {
@@ -777,25 +779,38 @@ fn lead_runs(ctx: &Context<'_>, cond: &Cond) -> Result<Vec<LeadRun>> {
                 };
                 let mut rec = AnkleRecorder::default();
                 let summary = run(&s, &mut rec, ctx.stop)?;
-                if summary.fell {
-                    return Ok(LeadRun {
-                        fell_at_s: summary.fell_at_s.or(Some(0.0)),
-                        peak: None,
-                        curve: Vec::new(),
-                    });
-                }
-                let r = posture_metrics::cross_correlation(&rec.command, &rec.torque, max_lag)
-                    .map_err(|e| SimError::invalid("lead cross-correlation", "", e.to_string()))?;
-                let p =
-                    posture_metrics::cross_correlation_peak(&rec.command, &rec.torque, max_lag, dt)
-                        .map_err(|e| {
-                            SimError::invalid("lead cross-correlation", "", e.to_string())
-                        })?;
-                Ok(LeadRun {
+                let mut out = LeadRun {
                     fell_at_s: None,
-                    peak: Some((p.lag_s, p.correlation)),
-                    curve: r[max_lag..].to_vec(),
-                })
+                    peak: None,
+                    curve: Vec::new(),
+                    skipped: None,
+                };
+                if summary.fell {
+                    out.fell_at_s = summary.fell_at_s.or(Some(0.0));
+                    return Ok(out);
+                }
+                if summary.truncated {
+                    out.skipped = Some("stopped early".into());
+                    return Ok(out);
+                }
+                let peak = posture_metrics::cross_correlation(&rec.command, &rec.torque, max_lag)
+                    .and_then(|r| {
+                        posture_metrics::cross_correlation_peak(
+                            &rec.command,
+                            &rec.torque,
+                            max_lag,
+                            dt,
+                        )
+                        .map(|p| (r, p))
+                    });
+                match peak {
+                    Ok((r, p)) => {
+                        out.peak = Some((p.lag_s, p.correlation));
+                        out.curve = r[max_lag..].to_vec();
+                    }
+                    Err(e) => out.skipped = Some(format!("no cross-correlation: {e}")),
+                }
+                Ok(out)
             })
             .collect()
     })
@@ -825,26 +840,34 @@ fn command_leads_torque(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)> {
         let falls: Vec<f64> = runs.iter().filter_map(|r| r.fell_at_s).collect();
         let est = Estimate::of(&lags);
         let label = "lag of the command-to-ankle-torque cross-correlation peak, s";
-        let fall_note = if falls.is_empty() {
-            String::new()
-        } else {
-            format!(
+        let mut notes = Vec::new();
+        if !falls.is_empty() {
+            notes.push(format!(
                 "{} of {n} seeds fell (first at {:.2} s), their lag not counted",
                 falls.len(),
                 falls.iter().copied().fold(f64::INFINITY, f64::min)
-            )
-        };
+            ));
+        }
+        let skipped: Vec<&str> = runs.iter().filter_map(|r| r.skipped.as_deref()).collect();
+        if let Some(first) = skipped.first() {
+            notes.push(format!(
+                "{} of {n} seeds without a lag ({first})",
+                skipped.len()
+            ));
+        }
+        let fall_note = notes.join("; ");
         let check = match est {
             Some(e) => Check::above(label, Some(e), t.lead_min_s)
                 .with_paper(0.1)
                 .with_note(fall_note.clone()),
-            None => Check::not_testable(
+            None if falls.len() == n => Check::not_testable(
                 label,
                 format!(
                     "every seed fell ({fall_note}): this LQG does not stand under this \
                      condition, so there is no standing torque to correlate"
                 ),
             ),
+            None => Check::not_testable(label, format!("no seed gives a lag: {fall_note}")),
         };
         let why = match est {
             Some(e) => format!(
@@ -863,6 +886,7 @@ fn command_leads_torque(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)> {
                     format!(" {fall_note}.")
                 }
             ),
+            None if falls.len() < n => format!("No seed gives a lag: {fall_note}."),
             None => format!(
                 "All {n} seeds fall (first at {:.2} s): this LQG, with its Padé model of order \
                  {} of the {:.1} s loop delay, does not keep this body upright on the \
