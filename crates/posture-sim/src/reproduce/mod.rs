@@ -455,7 +455,8 @@ impl Claim {
 pub struct ReproReport {
     /// Every claim, in a fixed order.
     pub claims: Vec<Claim>,
-    /// Simulation runs performed (each seed of each condition counts once).
+    /// Simulation runs performed (each seed of each condition counts once; a run two claims
+    /// share counts once; the fit's evaluations count one run per seed).
     pub runs: usize,
     /// Wall-clock time of the whole study, s.
     pub wall_s: f64,
@@ -566,6 +567,16 @@ pub struct Context<'a> {
     pub recordings: &'a [RecordedSubject],
     /// Set from outside to stop.
     pub stop: Option<&'a AtomicBool>,
+    /// Runs a claim performed itself, outside the [`Study`] (see [`Context::count_runs`]).
+    pub extra_runs: std::sync::atomic::AtomicUsize,
+}
+
+impl Context<'_> {
+    /// Count `n` runs a claim's evaluation performed itself (time courses, a fit), so that
+    /// the report's `runs` counts every simulation.
+    pub fn count_runs(&self, n: usize) {
+        self.extra_runs.fetch_add(n, Ordering::Relaxed);
+    }
 }
 
 /// One subject's recorded trials (for the claims set beside recordings).
@@ -606,6 +617,7 @@ pub fn reproduce(
         duration_s: settings.duration_s(),
         recordings,
         stop,
+        extra_runs: std::sync::atomic::AtomicUsize::new(0),
     };
     let mut study = Study::default();
     let mut pending: Vec<Pending<'_>> = Vec::new();
@@ -644,7 +656,7 @@ pub fn reproduce(
     }
     Ok(ReproReport {
         claims,
-        runs: study.len(),
+        runs: study.len() + ctx.extra_runs.load(Ordering::Relaxed),
         wall_s: start.elapsed().as_secs_f64(),
         settings: settings.clone(),
         seeds: ctx.seeds,
@@ -724,10 +736,7 @@ fn run_all(
     tick: &(dyn Fn() + Sync),
     stop: Option<&AtomicBool>,
 ) -> Result<Runs> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| SimError::invalid("threads", threads, e.to_string()))?;
+    let pool = crate::fit::pool(threads)?;
     let results = pool.install(|| {
         study
             .scenarios

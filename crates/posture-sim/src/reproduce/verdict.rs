@@ -229,8 +229,27 @@ pub fn tally(checks: &[Check]) -> String {
 }
 
 fn fmt_threshold(t: f64) -> String {
+    if t != 0.0 && (t.abs() < 1e-3 || t.abs() >= 1e6) {
+        return format!("{t:e}");
+    }
     let s = format!("{t:.4}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The strategy-switch check of a perturbation sweep: an ankle strategy at the smallest
+/// pulse `m0` (hip/ankle peak ratio `r0 < boundary`) **and** a hip strategy at the largest
+/// that stands, `m1` (`r1 > boundary`). Its number is the weaker of the two, `min(r1, boundary^2
+/// / r0)`, which lies above `boundary` exactly when both hold; a sweep that is hip-dominated
+/// (or ankle-dominated) at every size fails it.
+pub fn switch_check(m0: f64, r0: f64, m1: f64, r1: f64, boundary: f64) -> Check {
+    let v = r1.min(boundary * boundary / r0);
+    Check::above(
+        format!(
+            "switch from ankle (hip/ankle {r0:.3} at {m0} N m) to hip (hip/ankle {r1:.3} at {m1} N m): min(ratio at the largest, 1 / ratio at the smallest)"
+        ),
+        Some(super::stats::Estimate::exact(v)),
+        boundary,
+    )
 }
 
 #[cfg(test)]
@@ -280,5 +299,25 @@ mod tests {
             Outcome::Inconclusive
         );
         assert_eq!(Check::above("x", None, 1.0).outcome, Outcome::NotTestable);
+    }
+
+    #[test]
+    fn a_switch_needs_both_ends() {
+        assert_eq!(
+            switch_check(1.0, 0.5, 40.0, 2.0, 1.0).outcome,
+            Outcome::Pass
+        );
+        // Hip-dominated at every size: no switch.
+        assert_eq!(
+            switch_check(1.0, 5.2, 30.0, 5.1, 1.0).outcome,
+            Outcome::Fail
+        );
+        // Ankle-dominated at every size: no switch.
+        assert_eq!(
+            switch_check(1.0, 0.3, 30.0, 0.6, 1.0).outcome,
+            Outcome::Fail
+        );
+        assert_eq!(fmt_threshold(1e-6), "1e-6");
+        assert_eq!(fmt_threshold(1.5), "1.5");
     }
 }

@@ -6,7 +6,7 @@ use super::*;
 use crate::error::Result;
 use crate::reproduce::figure::{Figure, Panel, RefLine, Series, SeriesStyle};
 use crate::reproduce::stats::Estimate;
-use crate::reproduce::verdict::Check;
+use crate::reproduce::verdict::{switch_check, Check};
 use crate::reproduce::{Claim, ConditionResult, Context, RunId, RunResult, Runs};
 
 /// One controller's sweep under one condition: the magnitudes (N m) and their runs.
@@ -91,18 +91,8 @@ pub(super) fn size_strategy(
                 )
                 .with_note(note.clone()),
             );
-            checks.push(Check::below(
-                format!("{name}: ankle strategy at {} N m (hip/ankle)", small.0),
-                Some(Estimate::exact(small.1)),
-                th.exceed_ratio,
-            ));
             checks.push(
-                Check::above(
-                    format!("{name}: hip strategy at {} N m (hip/ankle)", large.0),
-                    Some(Estimate::exact(large.1)),
-                    th.exceed_ratio,
-                )
-                .with_note(note),
+                switch_check(small.0, small.1, large.0, large.1, th.exceed_ratio).with_note(note),
             );
         }
         panels.push(panel);
