@@ -8,20 +8,32 @@ use crate::error::{IoError, Result};
 
 pub(super) const SIZE_ONE: (u32, u32) = (1000, 560);
 pub(super) const SIZE_TWO: (u32, u32) = (1000, 800);
-pub(super) const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 pub(super) const BLUE_: RGBColor = RGBColor(31, 90, 190);
 pub(super) const GREEN_: RGBColor = RGBColor(20, 140, 70);
 pub(super) const RED_: RGBColor = RGBColor(205, 30, 30);
-pub(super) const GREY_: RGBColor = RGBColor(120, 120, 120);
+pub(crate) const GREY_: RGBColor = RGBColor(120, 120, 120);
+/// Line colours, cycled (sweeps, and the series of the reproduction report by colour index).
+pub(crate) const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 90, 190),
+    RGBColor(20, 140, 70),
+    RGBColor(205, 30, 30),
+    RGBColor(150, 60, 170),
+    RGBColor(230, 130, 0),
+    RGBColor(0, 150, 160),
+    RGBColor(120, 80, 40),
+    RGBColor(90, 90, 90),
+];
+
 /// Fill of the intervals in which a perturbation acts.
 const SHADE_: RGBColor = RGBColor(255, 200, 120);
 
-pub(super) fn pe<E: std::fmt::Display>(e: E) -> IoError {
+pub(crate) fn pe<E: std::fmt::Display>(e: E) -> IoError {
     IoError::Figure(e.to_string())
 }
 
 /// Min/max envelope of a series, at most [`MAX_DRAWN_POINTS`] points, in time order.
-pub(super) fn envelope(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
+pub(crate) fn envelope(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
     let n = xs.len().min(ys.len());
     if n <= MAX_DRAWN_POINTS {
         return xs.iter().copied().zip(ys.iter().copied()).take(n).collect();
@@ -59,7 +71,7 @@ pub const MAX_DRAWN_MAGNITUDE: f64 = 1e12;
 /// Axis range covering all finite values, padded by 5 % (1 unit either side if flat).
 /// Non-finite values are skipped; values beyond [`MAX_DRAWN_MAGNITUDE`] are an error naming
 /// `what`.
-pub(super) fn range_of<'a>(
+pub(crate) fn range_of<'a>(
     what: &str,
     series: impl IntoIterator<Item = &'a [f64]>,
 ) -> Result<(f64, f64)> {

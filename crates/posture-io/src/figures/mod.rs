@@ -17,7 +17,7 @@
 //! `ramp`, which stay on). [`sweep`] draws perturbation sweeps, [`poles`] pole maps, and
 //! [`recording`] the stabilogram and SDF of a force-plate recording.
 
-mod draw;
+pub(crate) mod draw;
 pub mod fit;
 pub mod poles;
 pub mod recording;

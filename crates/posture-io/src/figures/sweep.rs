@@ -11,23 +11,11 @@
 use plotters::prelude::*;
 use posture_sim::sweep::SweepResult;
 
-use super::draw::{pe, range_of, time_panel, titled_svg, Line, FONT, GREY_};
+use super::draw::{pe, range_of, time_panel, titled_svg, Line, FONT, GREY_, PALETTE};
 use crate::error::Result;
 
 /// Name of the ratio figure.
 pub const RATIO_FIGURE: &str = "ratio.svg";
-
-/// Line colours, cycled.
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 90, 190),
-    RGBColor(20, 140, 70),
-    RGBColor(205, 30, 30),
-    RGBColor(150, 60, 170),
-    RGBColor(230, 130, 0),
-    RGBColor(0, 150, 160),
-    RGBColor(120, 80, 40),
-    RGBColor(90, 90, 90),
-];
 
 /// The controllers of `result`, in order of first appearance.
 fn controllers(result: &SweepResult) -> Vec<String> {
