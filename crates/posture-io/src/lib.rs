@@ -18,6 +18,9 @@
 //!   moment columns, C3D force platforms of types 2 and 4) and their posturography metrics.
 //! - [`csv`]: a run streamed as CSV, one row per step ([`CsvRecorder`], columns in
 //!   [`CSV_HEADER`]).
+//! - [`report`]: the reproduction report of `posture_sim::reproduce` ([`write_report`]):
+//!   `report.html` (self-contained, inline SVG), `report.md`, `results.json` (described by
+//!   `schemas/reproduce.schema.json`) and `figures/NAME.svg`.
 //! - [`atomic`]: output files that are complete or absent (temporary name, renamed when
 //!   complete), and the checks of output paths made before a run starts.
 //!
@@ -32,6 +35,7 @@ pub mod error;
 pub mod figures;
 pub mod forceplate;
 pub mod mcap;
+pub mod report;
 pub mod run;
 mod scenario_view;
 
@@ -41,4 +45,7 @@ pub use csv::{CsvRecorder, CSV_HEADER};
 pub use error::{IoError, Result};
 pub use figures::{render, write_figures, FIGURES};
 pub use mcap::{read_run, read_run_bytes, write_run, McapOptions, McapRecorder, Provenance};
+pub use report::{
+    render_figure, render_html, render_markdown, results_json, write_report, ReportFiles,
+};
 pub use run::RunFile;
