@@ -782,3 +782,141 @@ fn results_json_follows_the_schema() {
     broken["claims"][0]["ours"]["n"] = json!(1.5);
     assert!(conforms(&broken, &s, &s, "$").is_err());
 }
+
+/// Panels a study may well produce: many long categorical labels on a log axis, a single
+/// point, a band without a line, every value non-positive on a log axis, a reference line
+/// and nothing else, a long time series. None panics; the ones without data show a note.
+fn awkward_figure() -> Figure {
+    let cells: Vec<(f64, String)> = (0..24)
+        .map(|i| {
+            (
+                i as f64,
+                format!(
+                    "{} {} noise 0.{:02}",
+                    ["NQR", "LQR"][i % 2],
+                    ["ankle", "hip"][(i / 2) % 2],
+                    i
+                ),
+            )
+        })
+        .collect();
+    let ours: Vec<f64> = (0..24).map(|i| 0.01 * 1.5f64.powi(i)).collect();
+    let t: Vec<f64> = (0..60_000).map(|i| i as f64 * 1e-3).collect();
+    let cop: Vec<f64> = t
+        .iter()
+        .map(|t| (7.0 * t).sin() + 0.3 * (53.0 * t).sin())
+        .collect();
+    Figure {
+        name: "awkward".into(),
+        title: "Awkward panels".into(),
+        caption: String::new(),
+        columns: 3,
+        panels: vec![
+            Panel {
+                title: "Table III cells: ours against the paper's".into(),
+                x_label: String::new(),
+                y_label: "|phi| (rad)".into(),
+                y_log: true,
+                series: vec![
+                    Series {
+                        label: "ours".into(),
+                        x: cells.iter().map(|c| c.0).collect(),
+                        y: ours.clone(),
+                        low: Some(ours.iter().map(|v| v * 0.8).collect()),
+                        high: Some(ours.iter().map(|v| v * 1.25).collect()),
+                        style: SeriesStyle::Points,
+                        color: 0,
+                    },
+                    Series {
+                        label: "paper".into(),
+                        x: cells.iter().map(|c| c.0).collect(),
+                        y: ours.iter().map(|v| v * 2.0).collect(),
+                        style: SeriesStyle::Points,
+                        color: 2,
+                        ..Default::default()
+                    },
+                ],
+                x_ticks: cells,
+                ..Default::default()
+            },
+            Panel {
+                title: "one point".into(),
+                series: vec![Series {
+                    label: "only".into(),
+                    x: vec![0.2],
+                    y: vec![3.0],
+                    ..Default::default()
+                }],
+                ..Default::default()
+            },
+            Panel {
+                title: "band only".into(),
+                series: vec![Series {
+                    label: "range over seeds".into(),
+                    x: vec![1.0, 2.0, 3.0],
+                    y: vec![f64::NAN; 3],
+                    low: Some(vec![0.0, 1.0, 2.0]),
+                    high: Some(vec![1.0, 2.0, 4.0]),
+                    ..Default::default()
+                }],
+                ..Default::default()
+            },
+            Panel {
+                title: "non-positive on a log axis".into(),
+                y_log: true,
+                series: vec![Series {
+                    label: "fell".into(),
+                    x: vec![1.0, 2.0],
+                    y: vec![0.0, -2.0],
+                    ..Default::default()
+                }],
+                note: "no positive value to draw on a log axis".into(),
+                ..Default::default()
+            },
+            Panel {
+                title: "reference only".into(),
+                hlines: vec![RefLine {
+                    y: 1.0,
+                    label: "paper".into(),
+                }],
+                ..Default::default()
+            },
+            Panel {
+                title: "60 000 samples".into(),
+                x_label: "t (s)".into(),
+                y_label: "COP (mm)".into(),
+                series: vec![Series {
+                    label: "COP".into(),
+                    x: t,
+                    y: cop,
+                    ..Default::default()
+                }],
+                ..Default::default()
+            },
+        ],
+    }
+}
+
+#[test]
+fn awkward_panels_draw() {
+    let f = awkward_figure();
+    let svg = render_figure(&f).unwrap();
+    let doc = parse(&svg);
+    let texts: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "text")
+        .map(|n| text_of(n).trim().to_string())
+        .collect();
+    assert!(texts
+        .iter()
+        .any(|t| t == "no positive value to draw on a log axis"));
+    assert!(
+        texts.iter().any(|t| t == "no data"),
+        "reference line alone: {texts:?}"
+    );
+    // Long series are drawn from their envelope, not sample by sample.
+    assert!(svg.len() < 400_000, "{} bytes", svg.len());
+    if let Some(d) = std::env::var_os("POSTURE_REPORT_SAMPLE") {
+        std::fs::write(Path::new(&d).join("awkward.svg"), &svg).unwrap();
+    }
+}

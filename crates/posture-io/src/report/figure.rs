@@ -8,7 +8,8 @@
 //! index. A series' band (`low`, `high`) is a translucent fill under a line, or error bars
 //! on markers. Reference lines are grey dashes with their label at the right end.
 //! Categorical panels (`x_ticks`) label the given positions instead of numeric ticks. The
-//! legend goes to the corner with the fewest points. A panel with nothing to draw shows its
+//! legend goes to the corner with the fewest points. A line of more than
+//! [`crate::figures::MAX_DRAWN_POINTS`] points is drawn from its min/max envelope. A panel with nothing to draw shows its
 //! note (or "no data").
 //!
 //! A figure that cannot be drawn as specified (no panels, no columns, series whose lengths
@@ -22,7 +23,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use posture_sim::reproduce::{Figure, Panel, Series, SeriesStyle};
 
 use crate::error::{IoError, Result};
-use crate::figures::draw::{pe, range_of, FONT, GREY_, MAX_DRAWN_MAGNITUDE, PALETTE};
+use crate::figures::draw::{envelope, pe, range_of, FONT, GREY_, MAX_DRAWN_MAGNITUDE, PALETTE};
 
 /// Pixels of one panel (width, height).
 pub const PANEL_SIZE: (u32, u32) = (540, 380);
@@ -379,6 +380,16 @@ fn legend_corner(
     }
 }
 
+/// A line's points, as the min/max envelope of the crate's other figures when there are more
+/// than [`crate::figures::MAX_DRAWN_POINTS`] (every extreme kept, the file stays small).
+fn thinned(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    if run.len() <= crate::figures::MAX_DRAWN_POINTS {
+        return run.to_vec();
+    }
+    let (xs, ys): (Vec<f64>, Vec<f64>) = run.iter().copied().unzip();
+    envelope(&xs, &ys)
+}
+
 fn color_of(s: &Series) -> RGBColor {
     PALETTE[s.color % PALETTE.len()]
 }
@@ -491,6 +502,69 @@ struct PanelCtx<'a> {
     points: &'a [(f64, f64)],
 }
 
+/// How a panel's categorical tick labels are drawn.
+enum TickLayout {
+    /// Numeric ticks (no `x_ticks`).
+    None,
+    /// Horizontal, each wrapped into lines.
+    Wrapped(Vec<(f64, Vec<String>)>),
+    /// Upright (turned a quarter), cut to [`MAX_UPRIGHT_CHARS`]; every k-th when crowded.
+    Upright(Vec<(f64, String)>),
+}
+
+/// Longest upright tick label, characters (the rest is cut with `…`).
+const MAX_UPRIGHT_CHARS: usize = 24;
+/// Least room between two upright labels, px (about a line of the label font).
+const UPRIGHT_GAP_PX: f64 = 12.0;
+
+fn tick_layout(c: &PanelCtx<'_>, plot_w: f64) -> TickLayout {
+    if c.ticks.is_empty() {
+        return TickLayout::None;
+    }
+    let unit = |v: f64| {
+        if c.p.x_log {
+            (v.ln() - c.x.0.ln()) / (c.x.1.ln() - c.x.0.ln())
+        } else {
+            (v - c.x.0) / (c.x.1 - c.x.0)
+        }
+    };
+    let mut ticks: Vec<(f64, &str)> = c.ticks.to_vec();
+    ticks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let gap_px = ticks
+        .windows(2)
+        .map(|w| unit(w[1].0) - unit(w[0].0))
+        .fold(1.0_f64, f64::min)
+        * plot_w;
+    let width = chars_fitting(gap_px - 4.0, LABEL_FONT);
+    let longest_word = ticks
+        .iter()
+        .flat_map(|t| t.1.split_whitespace())
+        .map(|w| w.chars().count())
+        .max()
+        .unwrap_or(0);
+    let lines = ticks
+        .iter()
+        .map(|t| wrap(t.1, width, usize::MAX).len())
+        .max()
+        .unwrap_or(1);
+    if longest_word <= width && lines <= MAX_TICK_LINES {
+        return TickLayout::Wrapped(
+            ticks
+                .iter()
+                .map(|(x, l)| (*x, wrap(l, width, MAX_TICK_LINES)))
+                .collect(),
+        );
+    }
+    let every = (UPRIGHT_GAP_PX / gap_px.max(1e-9)).ceil().max(1.0) as usize;
+    TickLayout::Upright(
+        ticks
+            .iter()
+            .step_by(every)
+            .map(|(x, l)| (*x, super::format::truncate(l, MAX_UPRIGHT_CHARS)))
+            .collect(),
+    )
+}
+
 /// Pixels left of the plot for the y tick labels and the y axis description.
 const Y_LABEL_AREA_PX: u32 = 80;
 /// Margin around a panel's chart, px.
@@ -511,32 +585,17 @@ where
 {
     let p = c.p;
     let (w, _) = area.dim_in_pixel();
-    // Categorical tick labels, wrapped to the room between two ticks.
+    // Categorical tick labels: wrapped to the room between two ticks, or turned upright when
+    // a word does not fit (every k-th label when even upright ones would overlap).
     let plot_w = f64::from(w) - f64::from(Y_LABEL_AREA_PX + 2 * PANEL_MARGIN_PX);
-    let tick_labels: Vec<(f64, Vec<String>)> = if c.ticks.is_empty() {
-        Vec::new()
-    } else {
-        let unit = |v: f64| {
-            if p.x_log {
-                (v.ln() - c.x.0.ln()) / (c.x.1.ln() - c.x.0.ln())
-            } else {
-                (v - c.x.0) / (c.x.1 - c.x.0)
-            }
-        };
-        let mut pos: Vec<f64> = c.ticks.iter().map(|t| unit(t.0)).collect();
-        pos.sort_by(f64::total_cmp);
-        let gap = pos.windows(2).map(|w| w[1] - w[0]).fold(1.0_f64, f64::min);
-        let width = chars_fitting(gap * plot_w - 4.0, LABEL_FONT);
-        c.ticks
-            .iter()
-            .map(|(x, l)| (*x, wrap(l, width, MAX_TICK_LINES)))
-            .collect()
-    };
-    let tick_lines = tick_labels.iter().map(|t| t.1.len()).max().unwrap_or(1) as u32;
-    let x_area = if c.ticks.is_empty() {
-        44
-    } else {
-        26 + 15 * tick_lines
+    let ticks = tick_layout(c, plot_w);
+    let x_area = match &ticks {
+        TickLayout::None => 44,
+        TickLayout::Wrapped(t) => 26 + 15 * t.iter().map(|t| t.1.len()).max().unwrap_or(1) as u32,
+        TickLayout::Upright(t) => {
+            let longest = t.iter().map(|t| t.1.chars().count()).max().unwrap_or(1);
+            30 + (longest as f64 * CHAR_WIDTH_EM * LABEL_FONT / 1.24).ceil() as u32
+        }
     };
     let mut chart = ChartBuilder::on(area)
         .caption(p.title.clone(), (FONT, PANEL_TITLE_FONT))
@@ -559,9 +618,11 @@ where
         mesh.draw().map_err(pe)?;
     }
     let (x0, x1) = c.x;
-    // Bands first (behind everything).
-    for (s, bands) in p.series.iter().zip(&c.prep.bands) {
+    // Bands first (behind everything); a band is in the legend when its series has no line.
+    let mut any_label = false;
+    for ((s, bands), lines) in p.series.iter().zip(&c.prep.bands).zip(&c.prep.lines) {
         let color = color_of(s);
+        let mut labelled = s.label.is_empty() || !lines.is_empty();
         for run in bands {
             if s.style == SeriesStyle::Points || run.len() == 1 {
                 for &(x, l, h) in run {
@@ -579,12 +640,19 @@ where
             } else {
                 let mut poly: Vec<(f64, f64)> = run.iter().map(|&(x, l, _)| (x, l)).collect();
                 poly.extend(run.iter().rev().map(|&(x, _, h)| (x, h)));
-                chart
+                let anno = chart
                     .draw_series(std::iter::once(Polygon::new(
                         poly,
                         color.mix(BAND_ALPHA).filled(),
                     )))
                     .map_err(pe)?;
+                if !labelled {
+                    labelled = true;
+                    any_label = true;
+                    anno.label(s.label.clone()).legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 20, y + 5)], color.mix(0.35).filled())
+                    });
+                }
             }
         }
     }
@@ -626,14 +694,15 @@ where
                     .draw_series(run.iter().map(|&pt| Circle::new(pt, 3, color.filled())))
                     .map_err(pe)?,
                 SeriesStyle::Line => chart
-                    .draw_series(LineSeries::new(run.iter().copied(), style))
+                    .draw_series(LineSeries::new(thinned(run), style))
                     .map_err(pe)?,
                 SeriesStyle::Dashed => chart
-                    .draw_series(DashedLineSeries::new(run.iter().copied(), 8, 5, style))
+                    .draw_series(DashedLineSeries::new(thinned(run), 8, 5, style))
                     .map_err(pe)?,
             };
             if !labelled {
                 labelled = true;
+                any_label = true;
                 let anno = anno.label(s.label.clone());
                 match s.style {
                     SeriesStyle::Points => {
@@ -652,34 +721,56 @@ where
         }
     }
     // Categorical tick labels under the plot.
-    if !tick_labels.is_empty() {
-        let base = area.get_base_pixel();
-        let (x_px, _) = chart.plotting_area().get_pixel_range();
-        for (x, lines) in &tick_labels {
-            let (px, py) = chart.backend_coord(&(*x, c.y.0));
-            if !x_px.contains(&px) && px != x_px.end {
-                continue;
+    let base = area.get_base_pixel();
+    let (x_px, _) = chart.plotting_area().get_pixel_range();
+    let at = |x: f64| {
+        let (px, py) = chart.backend_coord(&(x, c.y.0));
+        (x_px.contains(&px) || px == x_px.end).then_some((px - base.0, py - base.1))
+    };
+    let tick_mark = |(px, py): (i32, i32)| {
+        area.draw(&PathElement::new(
+            vec![(px, py), (px, py + 5)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(pe)
+    };
+    match &ticks {
+        TickLayout::None => {}
+        TickLayout::Wrapped(t) => {
+            for (x, lines) in t {
+                let Some((px, py)) = at(*x) else { continue };
+                tick_mark((px, py))?;
+                for (k, line) in lines.iter().enumerate() {
+                    area.draw(&Text::new(
+                        line.clone(),
+                        (px, py + 8 + 15 * k as i32),
+                        (FONT, LABEL_FONT)
+                            .into_font()
+                            .color(&BLACK)
+                            .pos(Pos::new(HPos::Center, VPos::Top)),
+                    ))
+                    .map_err(pe)?;
+                }
             }
-            let (px, py) = (px - base.0, py - base.1);
-            area.draw(&PathElement::new(
-                vec![(px, py), (px, py + 5)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(pe)?;
-            for (k, line) in lines.iter().enumerate() {
+        }
+        TickLayout::Upright(t) => {
+            for (x, label) in t {
+                let Some((px, py)) = at(*x) else { continue };
+                tick_mark((px, py))?;
                 area.draw(&Text::new(
-                    line.clone(),
-                    (px, py + 8 + 15 * k as i32),
+                    label.clone(),
+                    (px, py + 8),
                     (FONT, LABEL_FONT)
                         .into_font()
+                        .transform(FontTransform::Rotate270)
                         .color(&BLACK)
-                        .pos(Pos::new(HPos::Center, VPos::Top)),
+                        .pos(Pos::new(HPos::Right, VPos::Center)),
                 ))
                 .map_err(pe)?;
             }
         }
     }
-    if p.series.iter().any(|s| !s.label.is_empty()) {
+    if any_label {
         chart
             .configure_series_labels()
             .label_font((FONT, LABEL_FONT))
