@@ -312,6 +312,9 @@ fn writes_every_file() {
     std::fs::remove_dir_all(&dir).unwrap();
     // To look at: POSTURE_REPORT_SAMPLE=DIR writes this report there.
     if let Some(d) = std::env::var_os("POSTURE_REPORT_SAMPLE") {
+        let mut r = r;
+        r.figures.push(awkward_figure());
+        r.claims[2].figures.push("awkward".into());
         write_report(&r, Path::new(&d)).unwrap();
     }
 }
@@ -916,7 +919,4 @@ fn awkward_panels_draw() {
     );
     // Long series are drawn from their envelope, not sample by sample.
     assert!(svg.len() < 400_000, "{} bytes", svg.len());
-    if let Some(d) = std::env::var_os("POSTURE_REPORT_SAMPLE") {
-        std::fs::write(Path::new(&d).join("awkward.svg"), &svg).unwrap();
-    }
 }

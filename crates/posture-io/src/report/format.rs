@@ -54,10 +54,11 @@ pub fn opt_num(v: Option<f64>) -> String {
 }
 
 /// An estimate: `mean [low, high], n = N`; a deterministic one (`n <= 1`, zero width) is
-/// `value (exact)`; absent, [`MISSING`].
+/// `value (exact)`; one of no values, `— (n = 0)`; absent, [`MISSING`].
 pub fn estimate(e: Option<&Estimate>) -> String {
     match e {
         None => MISSING.to_string(),
+        Some(e) if e.n == 0 => format!("{MISSING} (n = 0)"),
         Some(e) if e.n <= 1 && e.ci95_low == e.ci95_high => {
             if e.mean.is_nan() {
                 MISSING.to_string()
@@ -213,6 +214,7 @@ mod tests {
         assert_eq!(estimate(Some(&e)), "1 [0.5, 1.5], n = 10");
         assert_eq!(estimate(Some(&Estimate::exact(3.0))), "3 (exact)");
         assert_eq!(estimate(None), MISSING);
+        assert_eq!(estimate(Some(&Estimate::proportion(0, 0))), "— (n = 0)");
     }
 
     #[test]

@@ -1,6 +1,10 @@
 //! `report.html`: one self-contained page (inline SVG and a `<style>` block; no scripts, no
 //! external files, fonts or links), written as well-formed XML (XHTML syntax, every element
 //! closed, text and attributes escaped) so that it can be parsed as XML as well as HTML.
+//! Its one DTD construct is the HTML5 doctype `<!DOCTYPE html>`: XML parsers that refuse DTDs
+//! by default need it allowed (`roxmltree`: `ParsingOptions { allow_dtd: true, .. }`;
+//! Python's `xml.etree` accepts it as it is). Character references are numeric (`&#160;`),
+//! never HTML's named entities, which XML does not know.
 
 use posture_sim::reproduce::{Check, Claim, ConditionResult, Estimate, ReproReport, Verdict};
 
@@ -60,7 +64,7 @@ fn badge(v: Verdict) -> String {
 
 fn est(e: Option<&Estimate>) -> String {
     match e {
-        Some(e) if !(e.n <= 1 && e.ci95_low == e.ci95_high) => format!(
+        Some(e) if e.n > 0 && !(e.n <= 1 && e.ci95_low == e.ci95_high) => format!(
             r#"{} <span class="ci">[{}, {}]</span> <span class="n">n = {}</span>"#,
             esc(&f::num(e.mean)),
             esc(&f::num(e.ci95_low)),

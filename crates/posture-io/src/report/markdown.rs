@@ -16,8 +16,10 @@ fn verdict(v: Verdict) -> String {
     format!("{mark} **{}**", f::verdict_words(v))
 }
 
+/// An estimate as Markdown: its text is digits, `[`, `]`, `,`, `=`, `(exact)` and `—`, which
+/// Markdown leaves alone (no link without a `(` or a definition), so it is not escaped.
 fn est(e: Option<&Estimate>) -> String {
-    md(&f::estimate(e))
+    f::estimate(e)
 }
 
 /// One table row of already escaped cells.

@@ -89,10 +89,15 @@ pub fn render_markdown(report: &ReproReport) -> String {
 }
 
 /// Write `report.html`, `report.md`, `results.json` and `figures/NAME.svg` for every figure
-/// into `dir` (created if missing; its parent must exist). Everything is drawn first, then
-/// written under temporary names, then renamed into place: an error leaves no report file
-/// behind (a directory created for it may remain, empty). The paths written, figures in the
+/// into `dir` (created if missing; its parent must exist). The paths written, figures in the
 /// order of the report's.
+///
+/// The output paths are checked and everything is drawn first, so bad input writes nothing
+/// (not even `dir`). Then every file is written under a temporary name; an error there leaves
+/// no report file behind (a directory created for it may remain, empty). Only once all are
+/// complete are they renamed into place, figures first and the page last; a failing rename
+/// (rare: every byte is already on disk) leaves the files renamed before it. Files of an
+/// earlier report that this one does not write (figures of other names) are left alone.
 ///
 /// # Errors
 /// [`IoError::InvalidOutput`] naming `dir` (or a file in it) when it cannot be used;
