@@ -285,6 +285,15 @@ impl Prepared {
             || self.bands.iter().flatten().any(|r| !r.is_empty())
     }
 
+    /// Every point drawn, band edges included (for the legend's corner).
+    fn points(&self) -> Vec<(f64, f64)> {
+        let mut pts: Vec<(f64, f64)> = self.lines.iter().flatten().flatten().copied().collect();
+        for &(x, l, h) in self.bands.iter().flatten().flatten() {
+            pts.extend([(x, l), (x, h)]);
+        }
+        pts
+    }
+
     /// Every drawn x and y (band edges included).
     fn values(&self) -> (Vec<f64>, Vec<f64>) {
         let (mut xs, mut ys) = (Vec::new(), Vec::new());
@@ -436,7 +445,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         axis_range("x", &xs, p.x_log)?
     };
     let (y0, y1) = axis_range("y", &ys, p.y_log)?;
-    let points: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
+    let points = prep.points();
     let ctx = PanelCtx {
         p,
         prep: &prep,
@@ -800,6 +809,16 @@ mod tests {
         assert!(cut[1].ends_with('…'));
         let r = runs([Some(1), None, Some(2), Some(3), None].into_iter());
         assert_eq!(r, vec![vec![1], vec![2, 3]]);
+    }
+
+    #[test]
+    fn the_legend_avoids_the_data() {
+        let rising: Vec<(f64, f64)> = (0..20).map(|i| (i as f64, i as f64)).collect();
+        let pos = legend_corner(&rising, (0.0, 19.0, false), (0.0, 19.0, false));
+        assert!(matches!(pos, SeriesLabelPosition::UpperLeft), "{pos:?}");
+        let falling: Vec<(f64, f64)> = (0..20).map(|i| (i as f64, 10f64.powi(-i))).collect();
+        let pos = legend_corner(&falling, (0.0, 19.0, false), (1e-19, 1.0, true));
+        assert!(matches!(pos, SeriesLabelPosition::UpperRight), "{pos:?}");
     }
 
     #[test]
