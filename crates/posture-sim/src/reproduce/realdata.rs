@@ -282,7 +282,7 @@ fn default_scenario(
              seeds of the default scenario ({} s each), mean and range.",
             ctx.seeds, s.timing.duration_s
         ),
-        columns: panels.len().min(3),
+        columns: panels.len().min(2),
         panels,
     };
     Ok((claim, vec![fig]))
@@ -478,7 +478,7 @@ pub(crate) fn fig9_fit(
              and of this project's fit.",
             ctx.seeds, FIG9_DT_S
         ),
-        columns: 3,
+        columns: 2,
         panels,
     };
     Ok((claim, vec![fig]))

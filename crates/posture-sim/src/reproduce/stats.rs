@@ -62,8 +62,9 @@ impl Estimate {
     /// Wilson score interval of `successes` out of `n` trials (`n >= 1`).
     pub fn proportion(successes: usize, n: usize) -> Self {
         if n == 0 {
+            // No trials: nothing is known; a finite, uninformative estimate (JSON has no NaN).
             return Self {
-                mean: f64::NAN,
+                mean: 0.0,
                 ci95_low: 0.0,
                 ci95_high: 1.0,
                 n: 0,

@@ -35,9 +35,20 @@ pub(super) fn sdf_two_regions(
     let mut names = Vec::new();
     for c in CONDITIONS {
         let mut checks = Vec::new();
-        let mut panels = Vec::new();
+        let mut panels: Vec<Panel> = Vec::new();
         let (mut yes_all, mut n_all) = (0, 0);
         for (_, sigma, d, ids) in plan.iter().filter(|p| p.0 == c) {
+            let title = format!("noise {sigma}");
+            if panels.last().is_none_or(|p| p.title != title) {
+                panels.push(Panel {
+                    title,
+                    x_label: "lag, s".into(),
+                    y_label: "SDF, mm^2".into(),
+                    x_log: true,
+                    y_log: true,
+                    ..Panel::default()
+                });
+            }
             let all = runs.all(ids);
             let yes = all.iter().filter(|r| two_regions(r)).count();
             yes_all += yes;
@@ -55,11 +66,20 @@ pub(super) fn sdf_two_regions(
                 .with_paper(1.0)
                 .with_note(falls_note(&all)),
             );
-            panels.push(sdf_panel(
-                &all,
-                &grid,
-                format!("noise {sigma}, {} ms", (d * 1000.0).round()),
-            ));
+            if let Some(p) = panels.last_mut() {
+                let k = FIG8_DELAYS.iter().position(|x| x == d).unwrap_or(0);
+                match sdf_series(&all, &grid, format!("{} ms", (d * 1000.0).round()), k) {
+                    Some(series) => p.series.push(series),
+                    None => {
+                        let gone = format!("{} ms: every seed diverged", (d * 1000.0).round());
+                        p.note = if p.note.is_empty() {
+                            gone
+                        } else {
+                            format!("{}; {gone}", p.note)
+                        };
+                    }
+                }
+            }
         }
         let name = format!("li2012_fig8_{}", c.key());
         names.push(name.clone());
@@ -67,12 +87,13 @@ pub(super) fn sdf_two_regions(
             name,
             title: format!("Fig. 8 grid: SDF of the AP COP, {}", c.label()),
             caption: format!(
-                "Rows: noise 0.005, 0.01, 0.1, 0.5; columns: delay 0, 100, 200, 300 ms. Mean SDF \
-                 over the {} seeds that stood (log-log, mm^2 against s) with the range over them; an \
-                 empty panel: every seed diverged.",
+                "One panel per noise level (0.005, 0.01, 0.1, 0.5), one line per delay (0, 100, \
+                 200, 300 ms): the mean SDF of the AP COP over the {} seeds that stood (log-log, mm^2 \
+                 against s) with the range over them; a delay at which every seed diverged is named \
+                 in the panel.",
                 ctx.seeds
             ),
-            columns: 4,
+            columns: 2,
             panels,
         });
         conditions.push(ConditionResult::from_checks(
@@ -99,29 +120,20 @@ pub(super) fn sdf_two_regions(
     Ok((claim, figures))
 }
 
-/// A log-log SDF panel: the mean over the runs that stood, with their range.
-fn sdf_panel(all: &[&RunResult], grid: &[f64], title: String) -> Panel {
+/// The mean SDF over the runs that stood, with their range (`None` when none stood).
+fn sdf_series(all: &[&RunResult], grid: &[f64], label: String, color: usize) -> Option<Series> {
     let curves: Vec<Vec<f64>> = standing(all)
         .iter()
         .filter_map(|r| r.summary.sdf_curve.as_ref())
         .map(|c| realdata::sdf_on_grid(c, grid))
         .collect();
-    let mut p = Panel {
-        title,
-        x_label: "lag, s".into(),
-        y_label: "SDF, mm^2".into(),
-        x_log: true,
-        y_log: true,
-        ..Panel::default()
-    };
     if curves.is_empty() {
-        p.note = "every seed diverged".into();
-        return p;
+        return None;
     }
     let k = curves.len() as f64;
     let col = |j: usize| curves.iter().map(move |c| c[j]);
-    p.series.push(Series {
-        label: "mean".into(),
+    Some(Series {
+        label,
         x: grid.to_vec(),
         y: (0..grid.len()).map(|j| col(j).sum::<f64>() / k).collect(),
         low: Some(
@@ -135,9 +147,8 @@ fn sdf_panel(all: &[&RunResult], grid: &[f64], title: String) -> Panel {
                 .collect(),
         ),
         style: SeriesStyle::Line,
-        color: 0,
-    });
-    p
+        color,
+    })
 }
 
 pub(super) fn sdf_delay_effect(
