@@ -16,13 +16,9 @@ use crate::scenario::PyScenario;
 /// One recording: a BDS file path, or ``(ap, rate)`` with the AP COP in m.
 fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
     if let Ok(path) = item.extract::<PathBuf>() {
-        let rec = posture_io::forceplate::read_bds(&path)
-            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
-        return Ok(RecordedTrial {
-            name: path.display().to_string(),
-            ap_m: rec.ap_m,
-            rate_hz: rec.rate_hz,
-        });
+        return posture_io::forceplate::read_bds(&path)
+            .map(posture_io::forceplate::CopRecording::into_recorded_trial)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()));
     }
     let Ok((ap, rate)) = item.extract::<(PyArrayLike1<'_, f64, AllowTypeChange>, f64)>() else {
         return Err(invalid(

@@ -196,11 +196,7 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
         Format::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
         Format::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
     };
-    Ok(RecordedTrial {
-        name: path.display().to_string(),
-        ap_m: rec.ap_m,
-        rate_hz: rec.rate_hz,
-    })
+    Ok(rec.into_recorded_trial())
 }
 
 fn parse_bound(s: &str) -> anyhow::Result<(FitParam, f64, f64)> {

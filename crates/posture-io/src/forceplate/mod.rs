@@ -1,7 +1,8 @@
 //! Force-plate recordings: readers of the BDS text format ([`read_bds`]), of generic CSV/TSV
 //! tables with named COP, or force and moment, columns ([`read_table`]) and of C3D force
-//! platforms of types 2 and 4 ([`read_c3d`]), the format of a file ([`detect_format`]), and the
-//! posturography of a recording ([`analyze_recording`]).
+//! platforms of types 2 and 4 ([`read_c3d`]), the format of a file ([`detect_format`]), the
+//! posturography of a recording ([`analyze_recording`]), and the shared BDS recordings grouped
+//! by subject ([`load_bds_subjects`]).
 //!
 //! Every reader returns a [`CopRecording`]: the antero-posterior (AP) and medio-lateral (ML)
 //! COP in metres at a constant rate. The AP/ML assignment and the signs are decided per format
@@ -10,6 +11,7 @@
 //! `c -> -c`); they do depend on which axis is AP.
 
 mod bds;
+mod bds_subjects;
 mod c3d;
 pub mod error;
 mod table;
@@ -19,6 +21,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use bds::{parse_bds, read_bds, BDS_HEADER};
+pub use bds_subjects::{load_bds_subjects, BDS_INFO_FILE, BDS_SURFACES, BDS_VISIONS};
 pub use c3d::{
     is_c3d, looks_like_c3d, parse_c3d, read_c3d, MAX_C3D_BYTES, PLATE_EDGE_MARGIN, RAW_GROUP,
 };
