@@ -391,3 +391,193 @@ mod tests {
         assert!(tmp_path(Path::new(&wide), "").is_ok());
     }
 }
+
+/// What a report directory written by `posture_io::report::write_report` holds: the entries
+/// a [`StagedDir`] for a report may replace (patterns of [`StagedDir::create`]).
+pub const REPORT_DIR_ENTRIES: [&str; 5] = [
+    "report.html",
+    "report.md",
+    "results.json",
+    "figures",
+    "figures/*.svg",
+];
+
+/// An output directory that is complete or absent: its files are written into a new
+/// temporary directory beside it ([`StagedDir::path`]), which [`StagedDir::commit`] renames
+/// onto the final name; dropped without commit (an error, Ctrl-C, a panic), the temporary
+/// directory and everything in it are removed.
+///
+/// The final directory may be absent, empty, or hold only entries matching the `replaceable`
+/// patterns (what an earlier run of the same writer left there): it is then replaced as a
+/// whole. Anything else in it (a user's file) is refused before anything is written, and
+/// checked again at the commit, so that nothing the writer did not write is ever removed.
+#[derive(Debug)]
+pub struct StagedDir {
+    name: String,
+    dest: PathBuf,
+    tmp: PathBuf,
+    replaceable: Vec<String>,
+    done: bool,
+}
+
+/// `rel` (`/`-separated) matches `pattern`: equal, or with one `*` standing for any
+/// characters but `/`.
+fn matches_entry(pattern: &str, rel: &str) -> bool {
+    match pattern.split_once('*') {
+        None => pattern == rel,
+        Some((head, tail)) => {
+            rel.len() >= head.len() + tail.len()
+                && rel.starts_with(head)
+                && rel.ends_with(tail)
+                && !rel[head.len()..rel.len() - tail.len()].contains('/')
+        }
+    }
+}
+
+/// The first entry under `dir` (relative path) that matches no pattern, or that is neither a
+/// regular file nor a directory.
+fn foreign_entry(dir: &Path, prefix: &str, patterns: &[String]) -> std::io::Result<Option<String>> {
+    let mut entries = std::fs::read_dir(dir)?.collect::<std::io::Result<Vec<_>>>()?;
+    entries.sort_by_key(|e| e.file_name());
+    for e in entries {
+        let rel = format!("{prefix}{}", e.file_name().to_string_lossy());
+        let kind = e.file_type()?;
+        if !patterns.iter().any(|p| matches_entry(p, &rel)) || !(kind.is_file() || kind.is_dir()) {
+            return Ok(Some(rel));
+        }
+        if kind.is_dir() {
+            if let Some(inner) = foreign_entry(&e.path(), &format!("{rel}/"), patterns)? {
+                return Ok(Some(inner));
+            }
+        }
+    }
+    Ok(None)
+}
+
+/// `dest` (parameter `name`) absent, or a directory holding only `replaceable` entries.
+fn check_staged_dest(name: &str, dest: &Path, replaceable: &[String]) -> Result<()> {
+    let meta = match std::fs::symlink_metadata(dest) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(IoError::write("inspect", dest, e)),
+        Ok(m) => m,
+    };
+    if meta.file_type().is_symlink() {
+        return Err(IoError::output(
+            name,
+            dest,
+            "a symbolic link; give the directory itself",
+        ));
+    }
+    if !meta.is_dir() {
+        return Err(IoError::output(name, dest, "not a directory"));
+    }
+    match foreign_entry(dest, "", replaceable) {
+        Err(e) => Err(IoError::write("list", dest, e)),
+        Ok(Some(rel)) => Err(IoError::output(
+            name,
+            dest,
+            format!(
+                "it holds {rel}, which this command did not write; give a new or empty directory, or one holding only an earlier output ({})",
+                replaceable.join(", ")
+            ),
+        )),
+        Ok(None) => Ok(()),
+    }
+}
+
+impl StagedDir {
+    /// Check `dest` (parameter `name`) and create the temporary directory beside it.
+    /// `replaceable`: patterns of the relative paths (`/`-separated, one `*` for any
+    /// characters but `/`) that may already be in `dest`, e.g. [`REPORT_DIR_ENTRIES`].
+    ///
+    /// # Errors
+    /// [`IoError::InvalidOutput`] when `dest` is a file, a symbolic link, holds an entry
+    /// matching no pattern, or its parent does not exist; [`IoError::Write`] when the
+    /// temporary directory cannot be created.
+    pub fn create(name: &str, dest: &Path, replaceable: &[&str]) -> Result<Self> {
+        let tmp = tmp_path(dest, ".dir").map_err(|e| e.named(name))?;
+        let replaceable: Vec<String> = replaceable.iter().map(|s| s.to_string()).collect();
+        check_staged_dest(name, dest, &replaceable)?;
+        let parent = parent_of(dest);
+        if !parent.is_dir() {
+            return Err(IoError::output(
+                name,
+                dest,
+                format!("its parent directory {} does not exist", parent.display()),
+            ));
+        }
+        std::fs::create_dir(&tmp).map_err(|e| IoError::write("create the directory", &tmp, e))?;
+        Ok(Self {
+            name: name.to_string(),
+            dest: dest.to_path_buf(),
+            tmp,
+            replaceable,
+            done: false,
+        })
+    }
+
+    /// The temporary directory to write into.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// The final directory, as given.
+    pub fn dest(&self) -> &Path {
+        &self.dest
+    }
+
+    /// Rename the temporary directory onto the final name. An earlier output there is moved
+    /// aside first and removed after the rename (so the final name holds the old output, then
+    /// briefly nothing, then the new one; never a mix).
+    ///
+    /// # Errors
+    /// [`IoError::InvalidOutput`] when the final directory gained a foreign entry since
+    /// [`StagedDir::create`] (the new output is then left in the temporary directory, whose
+    /// name the error gives); [`IoError::Write`] when a rename fails.
+    pub fn commit(mut self) -> Result<()> {
+        if let Err(e) = check_staged_dest(&self.name, &self.dest, &self.replaceable) {
+            self.done = true;
+            return Err(match e {
+                IoError::InvalidOutput { name, path, reason } => IoError::InvalidOutput {
+                    name,
+                    path,
+                    reason: format!(
+                        "{reason} (the new output is left in {})",
+                        self.tmp.display()
+                    ),
+                },
+                e => e,
+            });
+        }
+        let old = tmp_path(&self.dest, ".old")?;
+        let moved_aside = if self.dest.exists() {
+            std::fs::rename(&self.dest, &old).map_err(|e| {
+                IoError::write(format!("move aside to {}", old.display()), &self.dest, e)
+            })?;
+            true
+        } else {
+            false
+        };
+        if let Err(e) = std::fs::rename(&self.tmp, &self.dest) {
+            if moved_aside {
+                let _ = std::fs::rename(&old, &self.dest);
+            }
+            let action = format!("rename {} to", self.tmp.display());
+            return Err(IoError::write(action, &self.dest, e));
+        }
+        self.done = true;
+        if moved_aside {
+            std::fs::remove_dir_all(&old)
+                .map_err(|e| IoError::write("remove the earlier output", &old, e))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
