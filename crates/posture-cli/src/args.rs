@@ -61,6 +61,13 @@ pub enum Command {
     /// the scenario flags of `simulate` for the base scenario.
     #[command(after_help = crate::commands::fit::EXAMPLES)]
     Fit(Box<crate::commands::fit::FitArgs>),
+    /// Reproduce every claim of both papers (Li, Levine & Loeb 2012; Mihelj, Munih & Ponikvar
+    /// 2003) and the default scenario against the recordings: our number with its 95%
+    /// interval over seeds and a verdict (reproduced, partly, not_reproduced, not_testable)
+    /// under each condition; writes an HTML and Markdown report, results.json and the
+    /// figures to -o DIR.
+    #[command(after_help = crate::commands::reproduce::EXAMPLES)]
+    Reproduce(Box<crate::commands::reproduce::ReproduceArgs>),
 }
 
 /// Arguments of `plot`.

@@ -4,7 +4,8 @@
 //! holds no numerics. All errors flow to [`exit_code`], the one place that maps them to
 //! exit codes: 2 for invalid input (a named parameter with a bad value), 1 for runtime
 //! failures, 130 for a run stopped by Ctrl-C (its output files are complete, holding the steps
-//! simulated until then; an MCAP file says `truncated` in its metadata). Standard output
+//! simulated until then; an MCAP file says `truncated` in its metadata; `fit` and `reproduce`
+//! write nothing). Standard output
 //! closed by its reader (`posture-cli simulate --json | head -1`, `EPIPE`) ends the program
 //! quietly with 141 (`128 + SIGPIPE`, what a shell reports for a program killed by the
 //! signal); any other error writing standard output (`> /dev/full`) is an I/O error, exit 1.
@@ -21,7 +22,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use crate::args::{Cli, Command};
-use crate::commands::{analyze, fit, linearize, perturb, plot, poles, simulate};
+use crate::commands::{analyze, fit, linearize, perturb, plot, poles, reproduce, simulate};
 
 /// An error caused by the user's input (exit code 2), as opposed to a runtime failure.
 #[derive(Debug, thiserror::Error)]
@@ -38,6 +39,12 @@ pub struct Interrupted {
     /// Simulated time, s.
     pub t_s: f64,
 }
+
+/// A study stopped by Ctrl-C (SIGINT) or SIGTERM that wrote nothing (exit code 130); the
+/// message says what was stopped.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Cancelled(pub String);
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -109,13 +116,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Poles(a) => poles::run(&a),
         Command::Perturb(a) => perturb::run(&a),
         Command::Fit(a) => fit::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
     }
 }
 
 /// The one place that maps errors to exit codes: bad input is 2, everything else 1.
 fn exit_code(err: &anyhow::Error) -> u8 {
     for cause in err.chain() {
-        if cause.downcast_ref::<Interrupted>().is_some() {
+        if cause.downcast_ref::<Interrupted>().is_some()
+            || cause.downcast_ref::<Cancelled>().is_some()
+        {
             return 130;
         }
         if cause.downcast_ref::<InputError>().is_some() {

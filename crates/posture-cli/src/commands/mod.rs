@@ -7,4 +7,5 @@ pub mod linearize;
 pub mod perturb;
 pub mod plot;
 pub mod poles;
+pub mod reproduce;
 pub mod simulate;
