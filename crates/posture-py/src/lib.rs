@@ -23,6 +23,7 @@ mod linear;
 mod lqg;
 mod metrics;
 mod perturb;
+mod reproduce;
 mod scenario;
 mod simulate;
 mod state;
@@ -64,5 +65,6 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lqg::lqg, m)?)?;
     m.add_function(wrap_pyfunction!(lqg::care, m)?)?;
     m.add_function(wrap_pyfunction!(perturb::perturb_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
     Ok(())
 }

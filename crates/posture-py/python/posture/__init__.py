@@ -21,6 +21,10 @@ scenarios and bodies pickle.
 Files: :func:`write_mcap` and :func:`read_mcap` (MCAP, the layout of ``posture-cli simulate
 --out``), :func:`plot` (the SVG figures of ``posture-cli plot``).
 
+Reproduction: :func:`reproduce` evaluates every claim of both papers (``posture-cli
+reproduce``) and returns ``results.json`` as a dict; with ``out_dir`` it writes the HTML and
+Markdown report and the figures too.
+
 Example::
 
     import posture
@@ -51,6 +55,7 @@ from ._posture import (
     perturb_sweep,
     plot,
     read_mcap,
+    reproduce,
     sdf,
     simulate,
     simulate_ensemble,
@@ -83,6 +88,7 @@ __all__ = [
     "perturb_sweep",
     "plot",
     "read_mcap",
+    "reproduce",
     "sdf",
     "simulate",
     "simulate_ensemble",

@@ -420,6 +420,23 @@ def fit(
     of ``posture-cli fit --json`` (``params``, ``objective``, ``recorded``, ``fitted``, ...),
     with ``scenario`` the fitted :class:`Scenario`."""
 
+def reproduce(
+    out_dir: str | os.PathLike[str] | None = None,
+    *,
+    paper: Literal["li2012", "mihelj2003", "all"] = "all",
+    seeds: int | None = None,
+    quick: bool = False,
+    threads: int = 0,
+    fit_budget: int | None = None,
+    recordings: str | os.PathLike[str] | None = "../shared/data/bds",
+    thresholds: Mapping[str, float] | None = None,
+) -> dict[str, Any]:
+    """Every claim of both papers with our number, its 95% interval and a verdict
+    (``posture-cli reproduce``): the content of ``results.json`` (``claims``, ``runs``,
+    ``wall_s``, ...), plus ``files`` (``html``, ``markdown``, ``json``, ``figures``) when
+    ``out_dir`` is given; the report is then written there (complete or not at all). A
+    missing ``recordings`` directory gives a ``UserWarning`` and a run without recordings."""
+
 def sdf(cop_m: _ArrayLike, dt: float, max_lag: float = 10.0) -> tuple[_F64, _F64]:
     """Stabilogram diffusion function: ``(lags_s, msd_mm2)``."""
 
