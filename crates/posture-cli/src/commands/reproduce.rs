@@ -195,6 +195,9 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
         thresholds: parse_thresholds(&a.thresholds)?,
     };
     settings.validate()?;
+    // From here on Ctrl-C sets the flag instead of ending the process, so that the temporary
+    // directory is always removed.
+    let stop = super::simulate::install_stop_handler()?;
     // The output directory is checked, and its temporary directory created, before the study
     // starts: a long study must not fail at its end on an unusable path.
     let staged = match &a.output {
@@ -206,7 +209,6 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
     } else {
         (Vec::new(), None)
     };
-    let stop = super::simulate::install_stop_handler()?;
     let bar = crate::output::progress_bar(
         0,
         "{bar:40} {pos}/{len} runs and claims  {elapsed_precise} (eta {eta})",
@@ -221,7 +223,8 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    if report.interrupted {
+    let stopped = || stop.load(std::sync::atomic::Ordering::SeqCst);
+    if report.interrupted || stopped() {
         // `staged` is dropped on return: its temporary directory goes with it.
         return Err(Cancelled(format!(
             "interrupted after {:.1} s; nothing was written",
@@ -245,6 +248,14 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
                     Err(_) => p.clone(),
                 })
                 .collect();
+            if stopped() {
+                // Ctrl-C while the report was written: it is not committed either.
+                return Err(Cancelled(format!(
+                    "interrupted after {:.1} s while the report was written; nothing was written",
+                    start.elapsed().as_secs_f64()
+                ))
+                .into());
+            }
             staged.commit()?;
             paths
         }
