@@ -245,6 +245,8 @@ fn missing_recordings_warn_and_the_report_says_why() {
         .args([
             "--paper",
             "li2012",
+            "--claim",
+            "li2012.fig9_fit",
             "--quick",
             "--seeds",
             "2",
@@ -314,5 +316,34 @@ fn ctrl_c_exits_130_and_leaves_no_directory() {
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
     assert!(entries(&d).is_empty(), "left {:?}", entries(&d));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn claim_selects_the_claims_run() {
+    let d = tmpdir("claim");
+    let out = d.join("report");
+    let o = reproduce(
+        &[
+            "--paper",
+            "mihelj2003",
+            "--quick",
+            "--seeds",
+            "2",
+            "--claim",
+            "mihelj2003.open_loop_poles",
+        ],
+        &out,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let ids: Vec<&str> = json["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["mihelj2003.open_loop_poles"]);
     std::fs::remove_dir_all(&d).unwrap();
 }

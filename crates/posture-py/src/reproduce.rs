@@ -74,6 +74,8 @@ const DEFAULT_RECORDINGS: &str = "../shared/data/bds";
 ///         ``exceed_ratio``, ``stand_fraction``, ``two_region_fraction``,
 ///         ``sdf_match_factor``, ``strategy_growth``, ``realdata_factor``, ``pole_rel_tol``,
 ///         ``pole_move_tol``, ``lead_min_s``).
+///     claims: only these claim ids (of the selected ``paper``, e.g.
+///         ``["li2012.fig9_fit"]``); ``None``: every claim of the selected papers.
 ///
 /// Returns:
 ///     dict: the content of ``results.json`` (``claims``, each with ``id``, ``paper``,
@@ -90,8 +92,8 @@ const DEFAULT_RECORDINGS: &str = "../shared/data/bds";
 #[pyfunction]
 #[pyo3(signature = (out_dir=None, *, paper="all", seeds=None, quick=false, threads=0,
                     fit_budget=None, recordings=Some(PathBuf::from(DEFAULT_RECORDINGS)),
-                    thresholds=None),
-       text_signature = "(out_dir=None, *, paper='all', seeds=None, quick=False, threads=0, fit_budget=None, recordings='../shared/data/bds', thresholds=None)")]
+                    thresholds=None, claims=None),
+       text_signature = "(out_dir=None, *, paper='all', seeds=None, quick=False, threads=0, fit_budget=None, recordings='../shared/data/bds', thresholds=None, claims=None)")]
 #[allow(clippy::too_many_arguments)]
 pub fn reproduce<'py>(
     py: Python<'py>,
@@ -103,6 +105,7 @@ pub fn reproduce<'py>(
     fit_budget: Option<i64>,
     recordings: Option<PathBuf>,
     thresholds: Option<HashMap<String, f64>>,
+    claims: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let settings = ReproSettings {
         paper: PaperSelection::parse(paper).map_err(sim_err)?,
@@ -115,6 +118,7 @@ pub fn reproduce<'py>(
             .map(|b| count("fit_budget", b, "a number of evaluations >= 1"))
             .transpose()?,
         thresholds: self::thresholds(thresholds)?,
+        claims: claims.unwrap_or_default(),
     };
     settings.validate().map_err(sim_err)?;
     let staged = out_dir
@@ -122,7 +126,12 @@ pub fn reproduce<'py>(
         .map(|d| StagedDir::create("out_dir", d, &REPORT_DIR_ENTRIES))
         .transpose()
         .map_err(io_err)?;
-    let uses_recordings = matches!(settings.paper, PaperSelection::Li2012 | PaperSelection::All);
+    let uses_recordings = {
+        let li2012 = matches!(settings.paper, PaperSelection::Li2012 | PaperSelection::All);
+        let all = matches!(settings.paper, PaperSelection::All);
+        (li2012 && settings.wants("li2012.fig9_fit"))
+            || (all && settings.wants("realdata.default_scenario"))
+    };
     let mut no_recordings: Option<String> = None;
     let subjects = match recordings.filter(|_| uses_recordings) {
         Some(dir) if dir.exists() => {

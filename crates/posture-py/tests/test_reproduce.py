@@ -126,6 +126,7 @@ def test_without_out_dir_nothing_is_written(tmp_path, monkeypatch):
         (dict(thresholds={"nonsense": 1.0}), "magnitude_factor"),
         (dict(thresholds={"magnitude_factor": 0.5}), "thresholds.magnitude_factor"),
         (dict(thresholds={"stand_fraction": float("nan")}), "stand_fraction"),
+        (dict(claims=["li2012.no_such_claim"]), "claims"),
     ],
 )
 def test_bad_input_is_a_value_error_naming_the_parameter(tmp_path, kwargs, named):
@@ -157,7 +158,9 @@ def test_an_unusable_out_dir_is_refused_and_a_users_file_kept(tmp_path):
 def test_missing_recordings_warn_and_the_report_says_why(tmp_path):
     missing = tmp_path / "no-such-bds"
     with pytest.warns(UserWarning, match="no-such-bds"):
-        r = posture.reproduce(tmp_path / "report", paper="li2012", quick=True, seeds=2, recordings=missing)
+        r = posture.reproduce(
+            tmp_path / "report", paper="li2012", claims=["li2012.fig9_fit"], quick=True, seeds=2, recordings=missing
+        )
     assert "No recordings were read" in (tmp_path / "report" / "report.md").read_text()
     jsonschema.validate(_results(r), _schema())
     # None: no recordings, no warning.
@@ -173,6 +176,11 @@ def test_bad_recordings_are_a_value_error_naming_the_file(tmp_path):
     with pytest.raises(ValueError, match="BDSinfoCOP-subset.tsv"):
         posture.reproduce(tmp_path / "report", paper="li2012", quick=True, seeds=2, recordings=broken)
     assert sorted(os.listdir(tmp_path)) == ["broken"]
+
+
+def test_claims_selects_the_claims_run():
+    r = posture.reproduce(**SMALL, claims=["mihelj2003.open_loop_poles"])
+    assert [c["id"] for c in r["claims"]] == ["mihelj2003.open_loop_poles"]
 
 
 def _claimless() -> bool:

@@ -24,6 +24,7 @@ pub const EXAMPLES: &str = "Examples:
   posture-cli reproduce -o report                      # the full study (10 seeds, 60 s runs)
   posture-cli reproduce --paper mihelj2003 --seeds 5 -o report-mihelj
   posture-cli reproduce --quick --threshold magnitude_factor=3 -o report-lenient
+  posture-cli reproduce --claim li2012.stands_with_delays --claim li2012.sdf_two_regions -o report-two
   posture-cli reproduce --quick --json > results.json  # results.json on stdout, no files
 
 Writes DIR/report.html (self-contained, inline SVG), DIR/report.md, DIR/results.json and
@@ -86,6 +87,10 @@ pub struct ReproduceArgs {
     /// posture_sim::reproduce::Thresholds).
     #[arg(long = "threshold", value_name = "NAME=VALUE")]
     pub thresholds: Vec<String>,
+    /// Only this claim (repeatable; an id such as li2012.fig9_fit, of the selected --paper).
+    /// Default: every claim of the selected papers.
+    #[arg(long = "claim", value_name = "ID")]
+    pub claims: Vec<String>,
     /// The report directory (see below). Required unless --json.
     #[arg(
         short = 'o',
@@ -153,10 +158,12 @@ pub fn parse_thresholds(specs: &[String]) -> anyhow::Result<Thresholds> {
     Ok(serde_json::from_value(serde_json::Value::Object(map))?)
 }
 
-/// Whether the selected claims use the recordings (the first paper's Fig. 9 fit and the
-/// default scenario against the recordings).
-pub fn uses_recordings(paper: PaperSelection) -> bool {
-    matches!(paper, PaperSelection::Li2012 | PaperSelection::All)
+/// Whether the selected claims use the recordings: the first paper's Fig. 9 fit and the
+/// default scenario against the recordings.
+pub fn uses_recordings(s: &ReproSettings) -> bool {
+    let li2012 = matches!(s.paper, PaperSelection::Li2012 | PaperSelection::All);
+    let all = matches!(s.paper, PaperSelection::All);
+    (li2012 && s.wants("li2012.fig9_fit")) || (all && s.wants("realdata.default_scenario"))
 }
 
 /// The eyes-open, firm-surface recordings of `dir` grouped by subject, or none (with a
@@ -193,6 +200,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
         threads: a.threads,
         fit_budget: a.fit_budget,
         thresholds: parse_thresholds(&a.thresholds)?,
+        claims: a.claims.clone(),
     };
     settings.validate()?;
     // From here on Ctrl-C sets the flag instead of ending the process, so that the temporary
@@ -204,7 +212,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
         Some(dir) => Some(StagedDir::create("--output", dir, &REPORT_DIR_ENTRIES)?),
         None => None,
     };
-    let (subjects, no_recordings) = if uses_recordings(settings.paper) {
+    let (subjects, no_recordings) = if uses_recordings(&settings) {
         recordings(&a.recordings)?
     } else {
         (Vec::new(), None)

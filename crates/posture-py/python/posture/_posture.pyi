@@ -430,6 +430,7 @@ def reproduce(
     fit_budget: int | None = None,
     recordings: str | os.PathLike[str] | None = "../shared/data/bds",
     thresholds: Mapping[str, float] | None = None,
+    claims: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Every claim of both papers with our number, its 95% interval and a verdict
     (``posture-cli reproduce``): the content of ``results.json`` (``claims``, ``runs``,
