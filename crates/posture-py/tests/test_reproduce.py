@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import os
+import threading
+import time
 import warnings
 from html.parser import HTMLParser
 from pathlib import Path
@@ -181,6 +183,25 @@ def test_bad_recordings_are_a_value_error_naming_the_file(tmp_path):
 def test_claims_selects_the_claims_run():
     r = posture.reproduce(**SMALL, claims=["mihelj2003.open_loop_poles"])
     assert [c["id"] for c in r["claims"]] == ["mihelj2003.open_loop_poles"]
+
+
+def test_the_gil_is_released_while_the_study_runs():
+    if _claimless():
+        pytest.skip("the study has no claims yet: it ends at once")
+    done: list[dict] = []
+    t = threading.Thread(target=lambda: done.append(posture.reproduce(**SMALL)))
+    ticks = 0
+    t0 = time.monotonic()
+    t.start()
+    while t.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    elapsed = time.monotonic() - t0
+    assert done and done[0]["claims"]
+    # Python code ran beside the call: about one tick per ms of the call (the GIL held would
+    # allow at most a few).
+    assert ticks > 0.2 * elapsed * 1000, (ticks, elapsed)
 
 
 def _claimless() -> bool:
