@@ -411,31 +411,30 @@ impl Claim {
     ) -> Self {
         let verdict = Verdict::combine(conditions.iter().map(|c| c.verdict));
         let ours = conditions.first().and_then(|c| c.ours);
-        let mut by: Vec<String> = Vec::new();
-        for v in [
-            Verdict::Reproduced,
-            Verdict::Partly,
-            Verdict::NotReproduced,
-            Verdict::NotTestable,
-        ] {
-            let names: Vec<&str> = conditions
-                .iter()
-                .filter(|c| c.verdict == v)
-                .map(|c| c.label.as_str())
-                .collect();
-            if !names.is_empty() {
-                by.push(format!(
-                    "{}: {}",
-                    v.name().replace('_', " "),
-                    names.join("; ")
-                ));
-            }
-        }
+        let by: Vec<String> = conditions
+            .iter()
+            .map(|c| {
+                let v = c.verdict.name().replace('_', " ");
+                match c.ours {
+                    Some(e) if e.n > 1 => format!(
+                        "{}: {} [{}, {}] ({v})",
+                        c.label,
+                        sig4(e.mean),
+                        sig4(e.ci95_low),
+                        sig4(e.ci95_high)
+                    ),
+                    Some(e) => format!("{}: {} ({v})", c.label, sig4(e.mean)),
+                    None => format!("{}: no value ({v})", c.label),
+                }
+            })
+            .collect();
         let finding = finding.as_ref();
-        let mut why = by.join(". ");
-        if !finding.is_empty() {
-            why = format!("{why}. {finding}");
-        }
+        let by = format!("By condition, ours: {}.", by.join("; "));
+        let why = if finding.is_empty() {
+            by
+        } else {
+            format!("{finding} {by}")
+        };
         Self {
             id: id.into(),
             paper: paper.into(),
@@ -448,6 +447,19 @@ impl Claim {
             figures: Vec::new(),
         }
     }
+}
+
+/// `v` to 4 significant digits, in words (`0.5751`, `36.22`, `5.455e-8`).
+pub fn sig4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if !(-4..6).contains(&mag) {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3 - mag).max(0) as usize;
+    format!("{v:.decimals$}")
 }
 
 /// The whole report: what `results.json` holds, plus the figures' data.
@@ -709,6 +721,16 @@ pub fn explanation() -> Vec<String> {
          body parameters other than Table II's, energies in other units than J, or a linear model \
          allowed to go on after its centre of pressure left the foot. Each condition below says \
          which reading makes a claim hold."
+            .into(),
+        "The conditions. The first paper's claims are each judged four ways: on the printed \
+         body (Table II, `--body li2012`) and on a realistic body (Winter's anthropometry, \
+         `--body winter`), and under both readings of \"a delay of d\": d each way (d sensory \
+         plus d motor, a loop of 2d: the paper's eq. (21) and this project's `--delay d`) and d = \
+         whole loop (d/2 sensory plus d/2 motor). Otherwise the paper's conditions hold: linear \
+         plant, dt 0.01 s, NQR q = 10, r1 = r2 = 1, 4 s look-ahead, Kalman predictor, white state \
+         noise of the stated level at the paper's 0.1 s interval. The second paper's claims are \
+         judged on its own body and on the winter body, with its 0.1 s processing delay on the \
+         command path (its own model) and as 0.1 s each way."
             .into(),
         "Every number is a mean over seeds with a 95% interval (Student's t for means, Wilson's \
          score interval for fractions of seeds); a check passes when the whole interval lies on \

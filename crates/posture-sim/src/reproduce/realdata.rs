@@ -486,11 +486,11 @@ pub(crate) fn fig9_fit(
 
 fn cond_label(c: LiCondition) -> String {
     let b = match c.body {
-        super::li2012::LiBody::Printed => "printed li2012 body",
-        super::li2012::LiBody::Realistic => "realistic winter body",
+        super::li2012::LiBody::Printed => "printed body",
+        super::li2012::LiBody::Realistic => "winter body",
     };
     match c.reading {
-        DelayReading::Loop => format!("{b}, 125 ms loop"),
+        DelayReading::Loop => format!("{b}, 125 ms = whole loop"),
         _ => format!("{b}, 125 ms each way"),
     }
 }

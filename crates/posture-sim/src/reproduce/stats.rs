@@ -76,10 +76,20 @@ impl Estimate {
         let denom = 1.0 + z * z / nf;
         let centre = (p + z * z / (2.0 * nf)) / denom;
         let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
+        // At 0 (n) successes the lower (upper) end is 0 (1) exactly; the formula gives it only
+        // to round-off.
         Self {
             mean: p,
-            ci95_low: (centre - half).max(0.0),
-            ci95_high: (centre + half).min(1.0),
+            ci95_low: if successes == 0 {
+                0.0
+            } else {
+                (centre - half).max(0.0)
+            },
+            ci95_high: if successes >= n {
+                1.0
+            } else {
+                (centre + half).min(1.0)
+            },
             n,
         }
     }

@@ -82,14 +82,16 @@ impl LiCondition {
         }
     }
 
+    /// The condition in a few words (`printed body, d each way`); the report's explanation
+    /// says what the readings are.
     fn label(self) -> String {
         let b = match self.body {
-            LiBody::Printed => "printed li2012 body",
-            LiBody::Realistic => "realistic winter body",
+            LiBody::Printed => "printed body",
+            LiBody::Realistic => "winter body",
         };
         let r = match self.reading {
-            DelayReading::Loop => "delay = whole loop (d/2 sensory + d/2 motor)",
-            _ => "delay each way (d sensory + d motor)",
+            DelayReading::Loop => "d = whole loop",
+            _ => "d each way",
         };
         format!("{b}, {r}")
     }
