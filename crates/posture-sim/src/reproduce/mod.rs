@@ -424,7 +424,14 @@ impl Claim {
                         sig4(e.ci95_high)
                     ),
                     Some(e) => format!("{}: {} ({v})", c.label, sig4(e.mean)),
-                    None => format!("{}: no value ({v})", c.label),
+                    None => {
+                        let why = c
+                            .checks
+                            .iter()
+                            .find(|k| k.ours.is_none() && !k.note.is_empty())
+                            .map_or(String::new(), |k| format!(": {}", k.note));
+                        format!("{}: no value{why} ({v})", c.label)
+                    }
                 }
             })
             .collect();

@@ -117,6 +117,21 @@ pub(super) fn stands(
             checks,
         ));
     }
+    // What the numbers say, in words: where anything stood, and where only the angles did.
+    let passed = |c: &ConditionResult, what: &str| -> Vec<String> {
+        c.checks
+            .iter()
+            .filter(|k| k.outcome == crate::reproduce::Outcome::Pass && k.label.starts_with(what))
+            .filter_map(|k| k.label.rsplit(", ").next().map(|d| format!("{} at {d}", c.label)))
+            .collect()
+    };
+    let stood: Vec<String> = conditions.iter().flat_map(|c| passed(c, "fraction of seeds standing")).collect();
+    let bounded: Vec<String> = conditions.iter().flat_map(|c| passed(c, "fraction of seeds whose angles")).collect();
+    let finding = format!(
+        "With the base of support checked, most seeds stand under {}. With it ignored, as the paper's linear model ran, the angles stay bounded under {}. Where it falls, the predictability floor (in each check's note) says why: the noise drawn within one loop delay, amplified by the unstable poles, is beyond what any controller can correct; and the paper's white state noise moves the COP off the foot before the angles grow.",
+        if stood.is_empty() { "no condition at any delay".to_string() } else { stood.join(", ") },
+        if bounded.is_empty() { "no condition at any delay".to_string() } else { bounded.join(", ") }
+    );
     let name = "li2012_stands_with_delays".to_string();
     let mut claim = Claim::from_conditions(
         "li2012.stands_with_delays",
@@ -126,7 +141,7 @@ pub(super) fn stands(
          seeds over the three delays that stood (COP on the foot for the whole run).",
         json!(1.0),
         conditions,
-        "Where it falls, the predictability floor of the condition (in each check's note) says why: the noise drawn within one loop delay, amplified by the unstable poles, is beyond what any controller can correct.",
+        finding,
     );
     claim.figures = vec![name.clone()];
     let fig = Figure {
