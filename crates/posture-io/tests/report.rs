@@ -224,7 +224,13 @@ fn report() -> ReproReport {
             "winter",
             DelayReading::NotApplicable,
             "default scenario",
-            Some(Estimate::proportion(0, 0)),
+            // A NaN mean (written as null), which the schema must accept.
+            Some(Estimate {
+                mean: f64::NAN,
+                ci95_low: 0.0,
+                ci95_high: 1.0,
+                n: 0,
+            }),
             "",
             vec![Check::below("RMS ratio", Some(est(3.0, 0.2, 10)), 1.5)],
         )],

@@ -458,8 +458,11 @@ impl Claim {
 
 /// `v` to 4 significant digits, in words (`0.5751`, `36.22`, `5.455e-8`).
 pub fn sig4(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    if v == 0.0 {
+        return "0".into();
     }
     let mag = v.abs().log10().floor() as i32;
     if !(-4..6).contains(&mag) {

@@ -122,11 +122,22 @@ pub(super) fn stands(
         c.checks
             .iter()
             .filter(|k| k.outcome == crate::reproduce::Outcome::Pass && k.label.starts_with(what))
-            .filter_map(|k| k.label.rsplit(", ").next().map(|d| format!("{} at {d}", c.label)))
+            .filter_map(|k| {
+                k.label
+                    .rsplit(", ")
+                    .next()
+                    .map(|d| format!("{} at {d}", c.label))
+            })
             .collect()
     };
-    let stood: Vec<String> = conditions.iter().flat_map(|c| passed(c, "fraction of seeds standing")).collect();
-    let bounded: Vec<String> = conditions.iter().flat_map(|c| passed(c, "fraction of seeds whose angles")).collect();
+    let stood: Vec<String> = conditions
+        .iter()
+        .flat_map(|c| passed(c, "fraction of seeds standing"))
+        .collect();
+    let bounded: Vec<String> = conditions
+        .iter()
+        .flat_map(|c| passed(c, "fraction of seeds whose angles"))
+        .collect();
     let finding = format!(
         "With the base of support checked, most seeds stand under {}. With it ignored, as the paper's linear model ran, the angles stay bounded under {}. Where it falls, the predictability floor (in each check's note) says why: the noise drawn within one loop delay, amplified by the unstable poles, is beyond what any controller can correct; and the paper's white state noise moves the COP off the foot before the angles grow.",
         if stood.is_empty() { "no condition at any delay".to_string() } else { stood.join(", ") },
