@@ -26,6 +26,7 @@ pub(super) fn table_magnitudes(
     let f = ctx.settings.thresholds.magnitude_factor;
     let mut conditions = Vec::new();
     let mut panels = Vec::new();
+    let mut summary = Vec::new();
     for c in CONDITIONS {
         let mut checks = Vec::new();
         // Per seed: the logs of ours / paper over the cells it stood in.
@@ -106,6 +107,13 @@ pub(super) fn table_magnitudes(
             .body;
         let mgl = body.total_mass() * body.gravity * body.height;
         let energy_mgl: Vec<f64> = energy.iter().map(|r| r / mgl).collect();
+        summary.push(format!(
+            "{}: angles {}, energies {} in J, {} in M g L",
+            c.label(),
+            geo(&angles),
+            geo(&energy),
+            geo(&energy_mgl)
+        ));
         let why = format!(
             "Geometric-mean ratio ours/paper over the cells that stood: {}; angle cells {}, energy cells {} (were the paper's energies in units of M g L = {:.0} J rather than J: {}).",
             ours.map_or("none stood".into(), |e| format!("{:.3}", e.mean)),
@@ -164,8 +172,13 @@ pub(super) fn table_magnitudes(
          over the cells in which the body stood; each cell is a check within the magnitude factor.",
         json!({"cells": 96, "ratio_if_equal": 1.0}),
         conditions,
-        "The paper's energies are three to four orders of magnitude below ours in J; its angle \
-         norms are of the size ours reach only on the realistic body or with the shorter loop.",
+        format!(
+            "Geometric-mean ratio ours / paper over the cells that stood, {}. The energies are \
+             compared in J, the paper's stated unit (kg (m/s)^2), and, as another reading, in \
+             units of M g L (joint torque in M g L times angle in rad: the paper's dimensionless \
+             model).",
+            summary.join("; ")
+        ),
     );
     claim.figures = vec![name.clone()];
     let fig = Figure {
@@ -181,6 +194,19 @@ pub(super) fn table_magnitudes(
         panels,
     };
     Ok((claim, vec![fig]))
+}
+
+/// The geometric mean of positive ratios, in words (`n/a` when there is none).
+fn geo(ratios: &[f64]) -> String {
+    let pos: Vec<f64> = ratios
+        .iter()
+        .copied()
+        .filter(|r| *r > 0.0 && r.is_finite())
+        .collect();
+    if pos.is_empty() {
+        return "n/a".into();
+    }
+    crate::reproduce::sig4((pos.iter().map(|r| r.ln()).sum::<f64>() / pos.len() as f64).exp())
 }
 
 fn geo_words(ratios: &[f64]) -> String {
