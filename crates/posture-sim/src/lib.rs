@@ -19,6 +19,9 @@
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
 //! - [`fit`]: fitting a scenario's q, delay and noise to force-plate recordings (the AP SDF,
 //!   RMS and mean speed of the low-pass filtered COP; Nelder-Mead with common random numbers).
+//! - [`reproduce`]: the reproduction study: every claim of both papers under each condition
+//!   (body, reading of the delay), our number with its 95% interval over seeds, and a verdict
+//!   computed from the numbers against documented thresholds (`posture-io` writes the report).
 //!
 //! It depends on `posture-model` (physics), `posture-mpc` (controllers and estimators, which
 //! take matrices and covariances, never a scenario) and `posture-metrics` (posturography).
