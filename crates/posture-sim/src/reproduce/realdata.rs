@@ -102,6 +102,15 @@ fn band(f: &[SwayFeatures]) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn sdf_series(label: &str, f: &[SwayFeatures], color: usize, style: SeriesStyle) -> Series {
+    if f.is_empty() {
+        // Nothing to draw (every seed fell): an empty series, lengths still equal.
+        return Series {
+            label: label.into(),
+            style,
+            color,
+            ..Series::default()
+        };
+    }
     let (lo, hi) = band(f);
     Series {
         label: label.into(),

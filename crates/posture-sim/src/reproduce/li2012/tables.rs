@@ -224,6 +224,78 @@ fn geo_words(ratios: &[f64]) -> String {
     format!("{g:.3} (range {min:.3} to {max:.3})")
 }
 
+/// Points of ours (with their intervals) beside the paper's, one per check, for a panel; every
+/// push adds one x (a missing estimate draws nothing there), so the series stay aligned.
+#[derive(Default)]
+struct PointSet {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    paper: Vec<f64>,
+    ticks: Vec<(f64, String)>,
+}
+
+impl PointSet {
+    /// Add a point at the next x; returns that x.
+    fn push(&mut self, ours: Option<Estimate>, paper: f64) -> f64 {
+        let x = self.x.len() as f64;
+        self.x.push(x);
+        self.paper.push(paper);
+        let (m, l, h) = ours.map_or((f64::NAN, f64::NAN, f64::NAN), |e| {
+            (e.mean, e.ci95_low, e.ci95_high)
+        });
+        self.y.push(m);
+        self.lo.push(l);
+        self.hi.push(h);
+        x
+    }
+
+    /// A tick label at the next x.
+    fn tick(&mut self, label: String) {
+        self.ticks.push((self.x.len() as f64, label));
+    }
+
+    /// The panel: ours with intervals, the paper's points, a reference line.
+    fn panel(
+        self,
+        title: String,
+        x_label: &str,
+        y_label: &str,
+        ours_label: &str,
+        line: RefLine,
+    ) -> Panel {
+        Panel {
+            title,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            y_log: true,
+            series: vec![
+                Series {
+                    label: ours_label.into(),
+                    x: self.x.clone(),
+                    y: self.y,
+                    low: Some(self.lo),
+                    high: Some(self.hi),
+                    style: SeriesStyle::Points,
+                    color: 0,
+                },
+                Series {
+                    label: "paper".into(),
+                    x: self.x,
+                    y: self.paper,
+                    style: SeriesStyle::Points,
+                    color: 1,
+                    ..Series::default()
+                },
+            ],
+            hlines: vec![line],
+            x_ticks: self.ticks,
+            ..Panel::default()
+        }
+    }
+}
+
 #[derive(Clone, Copy)]
 pub(super) enum Ordering {
     AnkleOverHipSmallNoise,
@@ -277,12 +349,7 @@ pub(super) fn ordering(
     for c in CONDITIONS {
         let mut checks = Vec::new();
         let mut headline = None;
-        let mut xs = Vec::new();
-        let mut ys = Vec::new();
-        let mut lo = Vec::new();
-        let mut hi = Vec::new();
-        let mut py = Vec::new();
-        let mut ticks = Vec::new();
+        let mut pts = PointSet::default();
         for (_, i, ids) in cond_rows(plan, c) {
             let (d, sigma, kind, ankle_p, hip_p) = TABLES[*i];
             if !cells(sigma, kind) {
@@ -307,20 +374,17 @@ pub(super) fn ordering(
                 if c == CONDITIONS[0] {
                     paper_ratios.push(paper);
                 }
-                let x = xs.len() as f64;
-                xs.push(x);
-                py.push(paper);
                 if m == 0 {
-                    ticks.push((
-                        x,
-                        format!("{} {} {}ms", ctrl_name(kind), sigma, (d * 1000.0).round()),
+                    pts.tick(format!(
+                        "{} {} {}ms",
+                        ctrl_name(kind),
+                        sigma,
+                        (d * 1000.0).round()
                     ));
                 }
                 if ok.is_empty() {
                     checks.push(fell_check(label, Some(paper), &all));
-                    ys.push(f64::NAN);
-                    lo.push(f64::NAN);
-                    hi.push(f64::NAN);
+                    pts.push(None, paper);
                     continue;
                 }
                 let v: Vec<f64> = ok
@@ -338,11 +402,7 @@ pub(super) fn ordering(
                 if headline.is_none() {
                     headline = e;
                 }
-                if let Some(e) = e {
-                    ys.push(e.mean);
-                    lo.push(e.ci95_low);
-                    hi.push(e.ci95_high);
-                }
+                pts.push(e, paper);
                 checks.push(
                     Check::above(label, e, t)
                         .with_paper(paper)
@@ -350,43 +410,20 @@ pub(super) fn ordering(
                 );
             }
         }
-        panels.push(Panel {
-            title: c.label(),
-            x_label: "norm ((1/N)|phi|_1, (1/N)|phi|_2, |phi|_inf) per controller, noise, delay"
-                .into(),
-            y_label: if hip_over_ankle {
+        panels.push(pts.panel(
+            c.label(),
+            "norm ((1/N)|phi|_1, (1/N)|phi|_2, |phi|_inf) per controller, noise, delay",
+            if hip_over_ankle {
                 "hip / ankle"
             } else {
                 "ankle / hip"
-            }
-            .into(),
-            y_log: true,
-            series: vec![
-                Series {
-                    label: "ours (95% interval)".into(),
-                    x: xs.clone(),
-                    y: ys,
-                    low: Some(lo),
-                    high: Some(hi),
-                    style: SeriesStyle::Points,
-                    color: 0,
-                },
-                Series {
-                    label: "paper".into(),
-                    x: xs,
-                    y: py,
-                    style: SeriesStyle::Points,
-                    color: 1,
-                    ..Series::default()
-                },
-            ],
-            hlines: vec![RefLine {
+            },
+            "ours (95% interval)",
+            RefLine {
                 y: t,
                 label: "threshold".into(),
-            }],
-            x_ticks: ticks,
-            ..Panel::default()
-        });
+            },
+        ));
         conditions.push(ConditionResult::from_checks(
             c.body_name(),
             c.reading,
@@ -430,14 +467,7 @@ pub(super) fn less_energy(
     for c in CONDITIONS {
         let mut checks = Vec::new();
         let mut headline = None;
-        let (mut xs, mut ys, mut lo, mut hi, mut py, mut ticks) = (
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-            Vec::new(),
-        );
+        let mut pts = PointSet::default();
         for &d in &TABLE_DELAYS {
             for &sigma in &TABLE_NOISES {
                 let find = |k: ControllerKind| {
@@ -469,62 +499,32 @@ pub(super) fn less_energy(
                         e(b) / e(a)
                     })
                     .collect();
-                let x = xs.len() as f64;
-                xs.push(x);
-                py.push(paper);
-                ticks.push((x, format!("{sigma} {}ms", (d * 1000.0).round())));
+                pts.tick(format!("{sigma} {}ms", (d * 1000.0).round()));
                 if v.is_empty() {
                     let mut both = rn.clone();
                     both.extend(rl.iter().copied());
                     checks.push(fell_check(label, Some(paper), &both));
-                    ys.push(f64::NAN);
-                    lo.push(f64::NAN);
-                    hi.push(f64::NAN);
+                    pts.push(None, paper);
                     continue;
                 }
                 let e = Estimate::of(&v);
                 if headline.is_none() {
                     headline = e;
                 }
-                if let Some(e) = e {
-                    ys.push(e.mean);
-                    lo.push(e.ci95_low);
-                    hi.push(e.ci95_high);
-                }
+                pts.push(e, paper);
                 checks.push(Check::above(label, e, t).with_paper(paper));
             }
         }
-        panels.push(Panel {
-            title: c.label(),
-            x_label: "noise, delay".into(),
-            y_label: "LQR energy / NQR energy".into(),
-            y_log: true,
-            series: vec![
-                Series {
-                    label: "ours (95% interval, paired seeds)".into(),
-                    x: xs.clone(),
-                    y: ys,
-                    low: Some(lo),
-                    high: Some(hi),
-                    style: SeriesStyle::Points,
-                    color: 0,
-                },
-                Series {
-                    label: "paper".into(),
-                    x: xs,
-                    y: py,
-                    style: SeriesStyle::Points,
-                    color: 1,
-                    ..Series::default()
-                },
-            ],
-            hlines: vec![RefLine {
+        panels.push(pts.panel(
+            c.label(),
+            "noise, delay",
+            "LQR energy / NQR energy",
+            "ours (95% interval, paired seeds)",
+            RefLine {
                 y: t,
                 label: "equal".into(),
-            }],
-            x_ticks: ticks,
-            ..Panel::default()
-        });
+            },
+        ));
         conditions.push(ConditionResult::from_checks(
             c.body_name(),
             c.reading,
