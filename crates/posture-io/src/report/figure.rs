@@ -579,6 +579,30 @@ const Y_LABEL_AREA_PX: u32 = 80;
 /// Margin around a panel's chart, px.
 const PANEL_MARGIN_PX: u32 = 10;
 
+/// An axis tick's number: at most 4 significant digits, trailing zeros dropped, and
+/// e-notation for very small or large magnitudes (`1e-7`, not `1.0000000000001e-7`, which is
+/// what a log axis's computed ticks print as otherwise).
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { String::new() };
+    }
+    let trim = |t: String| {
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    };
+    let mag = v.abs().log10().floor() as i32;
+    if !(-3..5).contains(&mag) {
+        let t = format!("{v:.3e}");
+        let (m, e) = t.split_once('e').unwrap_or((&t, "0"));
+        return format!("{}e{e}", trim(m.to_string()));
+    }
+    let decimals = (3 - mag).max(0) as usize;
+    trim(format!("{v:.decimals$}"))
+}
+
 fn chart_panel<DB, X, Y>(
     area: &DrawingArea<DB, Shift>,
     c: &PanelCtx<'_>,
@@ -617,6 +641,8 @@ where
         let mut mesh = chart.configure_mesh();
         mesh.x_desc(p.x_label.clone())
             .y_desc(p.y_label.clone())
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
             .label_style((FONT, LABEL_FONT))
             .axis_desc_style((FONT, DESC_FONT))
             .light_line_style(RGBColor(238, 238, 238))
@@ -799,6 +825,18 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(1.000_000_000_000_1e-7), "1e-7");
+        assert_eq!(tick_label(1e-11), "1e-11");
+        assert_eq!(tick_label(10.0), "10");
+        assert_eq!(tick_label(0.01), "0.01");
+        assert_eq!(tick_label(100000.0), "1e5");
+        assert_eq!(tick_label(2.5), "2.5");
+        assert_eq!(tick_label(-40.0), "-40");
+        assert_eq!(tick_label(0.0), "0");
+    }
 
     #[test]
     fn wrapping_and_runs() {
