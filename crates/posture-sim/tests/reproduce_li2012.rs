@@ -115,3 +115,28 @@ fn bad_settings_are_named() {
         .to_string();
     assert!(e.contains("thresholds.magnitude_factor"), "{e}");
 }
+
+/// What the table claim's finding rests on: the LQR on the linear plant, from rest, sways in
+/// proportion to the noise (the Kalman predictor's gain does not depend on the noise level
+/// without sensor noise, and everything else is linear), seed for seed.
+#[test]
+fn the_linear_lqr_sways_in_proportion_to_the_noise() {
+    /// Round-off of 6000 steps of a linear recursion, relative.
+    const LINEARITY_TOL: f64 = 1e-9;
+    let mut s = posture_sim::Scenario::named("li2012").unwrap();
+    s.body = posture_model::Body::winter();
+    s.controller.kind = posture_sim::ControllerKind::Lqr;
+    s.delays.sensory_s = 0.05;
+    s.delays.motor_s = 0.05;
+    let sway = |sigma: f64| {
+        let mut t = s.clone();
+        t.noise.sigma = sigma;
+        let r = posture_sim::run(&t, &mut posture_sim::NullRecorder, None).unwrap();
+        assert!(!r.fell);
+        (r.metrics.ankle.mean_abs_deg, r.metrics.hip.rms_deg)
+    };
+    let (a1, h1) = sway(0.001);
+    let (a2, h2) = sway(0.01);
+    assert!((a2 / a1 - 10.0).abs() < 10.0 * LINEARITY_TOL, "{a1} {a2}");
+    assert!((h2 / h1 - 10.0).abs() < 10.0 * LINEARITY_TOL, "{h1} {h2}");
+}

@@ -732,6 +732,7 @@ pub fn explanation() -> Vec<String> {
          allowed to go on after its centre of pressure left the foot. Each condition below says \
          which reading makes a claim hold."
             .into(),
+        li2012::tables::paper_lqr_linearity(),
         "The conditions. The first paper's claims are each judged four ways: on the printed \
          body (Table II, `--body li2012`) and on a realistic body (Winter's anthropometry, \
          `--body winter`), and under both readings of \"a delay of d\": d each way (d sensory \

@@ -15,7 +15,7 @@
 mod sdf;
 mod standing;
 mod strategy;
-mod tables;
+pub(crate) mod tables;
 
 use sdf::{sdf_delay_effect, sdf_two_regions};
 use standing::stands;

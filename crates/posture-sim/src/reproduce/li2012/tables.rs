@@ -27,6 +27,7 @@ pub(super) fn table_magnitudes(
     let mut conditions = Vec::new();
     let mut panels = Vec::new();
     let mut summary = Vec::new();
+    let mut noise_needed = Vec::new();
     for c in CONDITIONS {
         let mut checks = Vec::new();
         // Per seed: the logs of ours / paper over the cells it stood in.
@@ -114,6 +115,30 @@ pub(super) fn table_magnitudes(
             geo(&energy),
             geo(&energy_mgl)
         ));
+        // The LQR on the linear plant is linear in the noise (from rest, with a linear
+        // estimator), so its sway scales with sigma exactly: the noise at which our LQR has the
+        // paper's (1/N)|phi|_1 at each tabulated condition is sigma * paper / ours.
+        let implied: Vec<String> = cond_rows(plan, c)
+            .filter(|(_, i, _)| TABLES[*i].2 == ControllerKind::Lqr)
+            .filter_map(|(_, i, ids)| {
+                let (d, sigma, _, ankle_p, _) = TABLES[*i];
+                let all = runs.all(ids);
+                let ok = standing(&all);
+                if ok.is_empty() {
+                    return None;
+                }
+                let ours =
+                    ok.iter().map(|r| joint_values(r, true)[0]).sum::<f64>() / ok.len() as f64;
+                Some(format!(
+                    "{} for {sigma} at {} ms",
+                    crate::reproduce::sig4(sigma * ankle_p[0] / ours),
+                    (d * 1000.0).round()
+                ))
+            })
+            .collect();
+        if !implied.is_empty() {
+            noise_needed.push(format!("{}: {}", c.label(), implied.join(", ")));
+        }
         let why = format!(
             "Geometric-mean ratio ours/paper over the cells that stood: {}; angle cells {}, energy cells {} (were the paper's energies in units of M g L = {:.0} J rather than J: {}).",
             ours.map_or("none stood".into(), |e| format!("{:.3}", e.mean)),
@@ -176,8 +201,15 @@ pub(super) fn table_magnitudes(
             "Geometric-mean ratio ours / paper over the cells that stood, {}. The energies are \
              compared in J, the paper's stated unit (kg (m/s)^2), and, as another reading, in \
              units of M g L (joint torque in M g L times angle in rad: the paper's dimensionless \
-             model).",
-            summary.join("; ")
+             model). What noise the paper's LQR ankle sway would need here (the LQR on the linear \
+             plant sways in proportion to the noise, so this is exact): {}. {}",
+            summary.join("; "),
+            if noise_needed.is_empty() {
+                "not computable (every LQR run fell)".to_string()
+            } else {
+                noise_needed.join("; ")
+            },
+            paper_lqr_linearity()
         ),
     );
     claim.figures = vec![name.clone()];
@@ -194,6 +226,33 @@ pub(super) fn table_magnitudes(
         panels,
     };
     Ok((claim, vec![fig]))
+}
+
+/// What the paper's own LQR rows say about its simulation: an LQR on a linear plant, started
+/// at rest, sways exactly in proportion to the noise, but the tabulated sway grows far less.
+pub(crate) fn paper_lqr_linearity() -> String {
+    let cell = |d: f64, sigma: f64| {
+        TABLES
+            .iter()
+            .find(|r| r.0 == d && r.1 == sigma && r.2 == ControllerKind::Lqr)
+            .map(|r| r.3[0])
+    };
+    let parts: Vec<String> = TABLE_DELAYS
+        .iter()
+        .filter_map(|&d| {
+            let (a, b, c) = (cell(d, 0.01)?, cell(d, 0.1)?, cell(d, 0.5)?);
+            Some(format!(
+                "at {} ms its LQR ankle (1/N)|phi|_1 is {a}, {b} and {c} deg at noise 0.01, 0.1 and 0.5 ({}x and {}x for 10x and 50x the noise)",
+                (d * 1000.0).round(),
+                crate::reproduce::sig4(b / a),
+                crate::reproduce::sig4(c / a)
+            ))
+        })
+        .collect();
+    format!(
+        "The paper's own LQR rows cannot come from an unconstrained linear feedback (an LQR) on a linear plant at the stated noise levels, whose sway is proportional to the noise (ours is, to the last digit, while it stands): {}. Active constraints in the paper's solver, runs that were not at the stated noise, or a nonlinear plant would be needed.",
+        parts.join("; ")
+    )
 }
 
 /// The geometric mean of positive ratios, in words (`n/a` when there is none).
