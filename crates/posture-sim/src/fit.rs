@@ -553,9 +553,9 @@ struct Evaluation {
     falls: usize,
 }
 
-/// A recorder that keeps only the COP.
+/// A recorder that keeps only the AP COP, m (the fit's runs and the reproduction study's).
 #[derive(Default)]
-struct CopOnly(Vec<f64>);
+pub(crate) struct CopOnly(pub(crate) Vec<f64>);
 
 impl Recorder for CopOnly {
     fn record(&mut self, s: &StepRecord) -> std::result::Result<(), String> {

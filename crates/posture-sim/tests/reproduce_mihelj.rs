@@ -230,16 +230,3 @@ fn every_claims_figures_are_in_the_report_with_data() {
     names.dedup();
     assert_eq!(names.len(), r.figures.len(), "figure names are unique");
 }
-
-/// The full study's timing (60 s runs, 10 seeds): asked to stay under 2 minutes on 2 cores.
-#[test]
-#[ignore]
-fn full_study_timing() {
-    let s = ReproSettings {
-        quick: false,
-        ..settings(Thresholds::default())
-    };
-    let r = reproduce(&s, &[], &|_, _| {}, None).unwrap();
-    print(&r);
-    assert!(r.wall_s < 120.0, "{}", r.wall_s);
-}

@@ -156,32 +156,8 @@ pub(super) fn page(report: &ReproReport, figures: &[RenderedFigure]) -> String {
 }
 
 fn run_info(h: &mut String, r: &ReproReport) {
-    let s = &r.settings;
     h.push_str("<section id=\"run\">\n<h2>Run</h2>\n<table class=\"kv\">\n<tbody>\n");
-    let threads = if s.threads == 0 {
-        "one per core".to_string()
-    } else {
-        s.threads.to_string()
-    };
-    let rows: [(&str, String); 7] = [
-        ("Papers", s.paper.name().to_string()),
-        ("Seeds per condition", r.seeds.to_string()),
-        (
-            "Run length",
-            format!(
-                "{}{}",
-                f::duration(r.duration_s),
-                if s.quick { " (quick study)" } else { "" }
-            ),
-        ),
-        ("Simulation runs", r.runs.to_string()),
-        ("Wall-clock time", f::duration(r.wall_s)),
-        ("Worker threads", threads),
-        (
-            "Recordings fit budget",
-            format!("{} evaluations", s.fit_budget()),
-        ),
-    ];
+    let rows = super::run_rows(r);
     for (k, v) in rows {
         h.push_str(&format!(
             "<tr><th>{}</th><td>{}</td></tr>\n",

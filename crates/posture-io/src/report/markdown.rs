@@ -61,33 +61,9 @@ pub(super) fn page(r: &ReproReport) -> String {
         h.push_str("\n\n");
     }
 
-    let s = &r.settings;
     h.push_str("## Run\n\n");
     header(&mut h, &["Setting", "Value"]);
-    let threads = if s.threads == 0 {
-        "one per core".to_string()
-    } else {
-        s.threads.to_string()
-    };
-    for (k, v) in [
-        ("Papers", s.paper.name().to_string()),
-        ("Seeds per condition", r.seeds.to_string()),
-        (
-            "Run length",
-            format!(
-                "{}{}",
-                f::duration(r.duration_s),
-                if s.quick { " (quick study)" } else { "" }
-            ),
-        ),
-        ("Simulation runs", r.runs.to_string()),
-        ("Wall-clock time", f::duration(r.wall_s)),
-        ("Worker threads", threads),
-        (
-            "Recordings fit budget",
-            format!("{} evaluations", s.fit_budget()),
-        ),
-    ] {
+    for (k, v) in super::run_rows(r) {
         row(&mut h, &[md(k), md(&v)]);
     }
     h.push_str("\n### Verdict thresholds\n\n");

@@ -217,6 +217,35 @@ fn verdict_counts(report: &ReproReport) -> Vec<(Verdict, usize)> {
     .collect()
 }
 
+/// The run's settings as (name, value) rows, for the page and the Markdown alike.
+pub(crate) fn run_rows(r: &ReproReport) -> [(&'static str, String); 7] {
+    let s = &r.settings;
+    let threads = if s.threads == 0 {
+        "one per core".to_string()
+    } else {
+        s.threads.to_string()
+    };
+    [
+        ("Papers", s.paper.name().to_string()),
+        ("Seeds per condition", r.seeds.to_string()),
+        (
+            "Run length",
+            format!(
+                "{}{}",
+                format::duration(r.duration_s),
+                if s.quick { " (quick study)" } else { "" }
+            ),
+        ),
+        ("Simulation runs", r.runs.to_string()),
+        ("Wall-clock time", format::duration(r.wall_s)),
+        ("Worker threads", threads),
+        (
+            "Recordings fit budget",
+            format!("{} evaluations", s.fit_budget()),
+        ),
+    ]
+}
+
 /// The thresholds the verdicts were computed with, as `(name, value)`, from their serde form
 /// (so a threshold added to the study appears without a change here).
 fn thresholds(report: &ReproReport) -> Vec<(String, String)> {

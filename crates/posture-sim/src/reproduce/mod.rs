@@ -31,7 +31,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run, NullRecorder, Recorder, RunSummary, StepRecord};
+use crate::closed_loop::{run, NullRecorder, RunSummary};
 use crate::error::{Result, SimError};
 use crate::fit::RecordedTrial;
 use crate::scenario::Scenario;
@@ -752,17 +752,6 @@ pub fn explanation() -> Vec<String> {
     ]
 }
 
-/// Records the AP COP of a run.
-#[derive(Default)]
-struct CopRecorder(Vec<f64>);
-
-impl Recorder for CopRecorder {
-    fn record(&mut self, s: &StepRecord) -> std::result::Result<(), String> {
-        self.0.push(s.cop_m);
-        Ok(())
-    }
-}
-
 fn run_all(
     study: &Study,
     threads: usize,
@@ -776,7 +765,7 @@ fn run_all(
             .par_iter()
             .map(|(s, keep)| {
                 let (summary, cop) = if *keep {
-                    let mut rec = CopRecorder::default();
+                    let mut rec = crate::fit::CopOnly::default();
                     let summary = run(s, &mut rec, stop)?;
                     (summary, Some(rec.0))
                 } else {

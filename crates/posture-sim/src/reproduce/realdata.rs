@@ -79,31 +79,33 @@ fn recorded(trials: &[RecordedTrial]) -> Result<Vec<SwayFeatures>> {
 }
 
 fn mean_grid(f: &[SwayFeatures]) -> Vec<f64> {
-    let g = f.first().map_or(0, |x| x.sdf_grid_mm2.len());
-    (0..g)
-        .map(|j| f.iter().map(|x| x.sdf_grid_mm2[j]).sum::<f64>() / f.len() as f64)
-        .collect()
+    let curves: Vec<&[f64]> = f.iter().map(|x| x.sdf_grid_mm2.as_slice()).collect();
+    band_of(&curves).0
 }
 
-fn band(f: &[SwayFeatures]) -> (Vec<f64>, Vec<f64>) {
-    let g = f.first().map_or(0, |x| x.sdf_grid_mm2.len());
+/// Mean, smallest and largest of equally long curves at each point (empty for no curve).
+fn band_of(curves: &[&[f64]]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let g = curves.first().map_or(0, |c| c.len());
+    let k = curves.len() as f64;
+    let col = |j: usize| curves.iter().map(move |c| c[j]);
     (
+        (0..g).map(|j| col(j).sum::<f64>() / k).collect(),
         (0..g)
-            .map(|j| {
-                f.iter()
-                    .map(|x| x.sdf_grid_mm2[j])
-                    .fold(f64::INFINITY, f64::min)
-            })
+            .map(|j| col(j).fold(f64::INFINITY, f64::min))
             .collect(),
-        (0..g)
-            .map(|j| f.iter().map(|x| x.sdf_grid_mm2[j]).fold(0.0, f64::max))
-            .collect(),
+        (0..g).map(|j| col(j).fold(0.0, f64::max)).collect(),
     )
 }
 
-fn sdf_series(label: &str, f: &[SwayFeatures], color: usize, style: SeriesStyle) -> Series {
-    if f.is_empty() {
-        // Nothing to draw (every seed fell): an empty series, lengths still equal.
+/// The mean of SDF curves on the comparison grid, with their range as its band; an empty
+/// series (lengths still equal) when there is no curve (every seed fell).
+pub(crate) fn grid_series(
+    label: &str,
+    curves: &[&[f64]],
+    color: usize,
+    style: SeriesStyle,
+) -> Series {
+    if curves.is_empty() {
         return Series {
             label: label.into(),
             style,
@@ -111,15 +113,45 @@ fn sdf_series(label: &str, f: &[SwayFeatures], color: usize, style: SeriesStyle)
             ..Series::default()
         };
     }
-    let (lo, hi) = band(f);
+    let (mean, lo, hi) = band_of(curves);
     Series {
         label: label.into(),
         x: grid(),
-        y: mean_grid(f),
+        y: mean,
         low: Some(lo),
         high: Some(hi),
         style,
         color,
+    }
+}
+
+fn sdf_series(label: &str, f: &[SwayFeatures], color: usize, style: SeriesStyle) -> Series {
+    let curves: Vec<&[f64]> = f.iter().map(|x| x.sdf_grid_mm2.as_slice()).collect();
+    grid_series(label, &curves, color, style)
+}
+
+/// A log-log panel of a recorded SDF (solid) beside a simulated one (dashed).
+fn comparison_panel(
+    title: String,
+    (rec_label, rec): (&str, &[SwayFeatures]),
+    (sim_label, sim): (&str, &[SwayFeatures]),
+) -> Panel {
+    Panel {
+        title,
+        x_label: "lag, s".into(),
+        y_label: "SDF, mm^2".into(),
+        x_log: true,
+        y_log: true,
+        series: vec![
+            sdf_series(rec_label, rec, 1, SeriesStyle::Line),
+            sdf_series(sim_label, sim, 0, SeriesStyle::Dashed),
+        ],
+        note: if sim.is_empty() {
+            "every seed fell".into()
+        } else {
+            String::new()
+        },
+        ..Panel::default()
     }
 }
 
@@ -250,28 +282,11 @@ fn default_scenario(
             ),
             checks,
         ));
-        panels.push(Panel {
-            title: label.clone(),
-            x_label: "lag, s".into(),
-            y_label: "SDF, mm^2".into(),
-            x_log: true,
-            y_log: true,
-            series: vec![
-                sdf_series(
-                    "recorded (mean, range over trials)",
-                    &rec,
-                    1,
-                    SeriesStyle::Line,
-                ),
-                sdf_series(
-                    "default scenario (mean, range over seeds)",
-                    &sim,
-                    0,
-                    SeriesStyle::Dashed,
-                ),
-            ],
-            ..Panel::default()
-        });
+        panels.push(comparison_panel(
+            label.clone(),
+            ("recorded (mean, range over trials)", &rec),
+            ("default scenario (mean, range over seeds)", &sim),
+        ));
     }
     let name = "realdata_default_scenario".to_string();
     let mut claim = Claim::from_conditions(
@@ -369,33 +384,11 @@ pub(crate) fn fig9_fit(
             ),
             vec![check],
         ));
-        panels.push(Panel {
-            title: cond_label(*c),
-            x_label: "lag, s".into(),
-            y_label: "SDF, mm^2".into(),
-            x_log: true,
-            y_log: true,
-            series: vec![
-                sdf_series(
-                    &format!("recorded, {}", subject.label),
-                    &rec,
-                    1,
-                    SeriesStyle::Line,
-                ),
-                sdf_series(
-                    "q 15, 125 ms, noise 0.005 (mean, range)",
-                    &sim,
-                    0,
-                    SeriesStyle::Dashed,
-                ),
-            ],
-            note: if sim.is_empty() {
-                "every seed fell".into()
-            } else {
-                String::new()
-            },
-            ..Panel::default()
-        });
+        panels.push(comparison_panel(
+            cond_label(*c),
+            (&format!("recorded, {}", subject.label), &rec),
+            ("q 15, 125 ms, noise 0.005 (mean, range)", &sim),
+        ));
     }
     // This project's fit of the same trials: LQR, band-limited motor noise, body scaled to the
     // subject, q, noise and noise_tau free (the default scenario's fit, for one subject).
@@ -446,28 +439,11 @@ pub(crate) fn fig9_fit(
         ),
         vec![Check::below("RMS of ln(simulated / recorded SDF)", fe, th)],
     ));
-    panels.push(Panel {
-        title: "this project's fit".into(),
-        x_label: "lag, s".into(),
-        y_label: "SDF, mm^2".into(),
-        x_log: true,
-        y_log: true,
-        series: vec![
-            sdf_series(
-                &format!("recorded, {}", subject.label),
-                &rec,
-                1,
-                SeriesStyle::Line,
-            ),
-            sdf_series(
-                &format!("fit: {}", params.join(", ")),
-                &fsim,
-                0,
-                SeriesStyle::Dashed,
-            ),
-        ],
-        ..Panel::default()
-    });
+    panels.push(comparison_panel(
+        "this project's fit".into(),
+        (&format!("recorded, {}", subject.label), &rec),
+        (&format!("fit: {}", params.join(", ")), &fsim),
+    ));
     let name = "li2012_fig9_fit".to_string();
     let mut claim = Claim::from_conditions(
         "li2012.fig9_fit",

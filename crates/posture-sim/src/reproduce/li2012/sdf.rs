@@ -127,28 +127,8 @@ fn sdf_series(all: &[&RunResult], grid: &[f64], label: String, color: usize) -> 
         .filter_map(|r| r.summary.sdf_curve.as_ref())
         .map(|c| realdata::sdf_on_grid(c, grid))
         .collect();
-    if curves.is_empty() {
-        return None;
-    }
-    let k = curves.len() as f64;
-    let col = |j: usize| curves.iter().map(move |c| c[j]);
-    Some(Series {
-        label,
-        x: grid.to_vec(),
-        y: (0..grid.len()).map(|j| col(j).sum::<f64>() / k).collect(),
-        low: Some(
-            (0..grid.len())
-                .map(|j| col(j).fold(f64::INFINITY, f64::min))
-                .collect(),
-        ),
-        high: Some(
-            (0..grid.len())
-                .map(|j| col(j).fold(0.0, f64::max))
-                .collect(),
-        ),
-        style: SeriesStyle::Line,
-        color,
-    })
+    let curves: Vec<&[f64]> = curves.iter().map(Vec::as_slice).collect();
+    (!curves.is_empty()).then(|| realdata::grid_series(&label, &curves, color, SeriesStyle::Line))
 }
 
 pub(super) fn sdf_delay_effect(
