@@ -2,11 +2,12 @@
 //! firm-surface trials of the two young adults in `shared/data/bds`), with the COP of both
 //! low-pass filtered at 10 Hz as the data set's was, over 20 seeds.
 //!
-//! Two tests: the issue's fit-quality bar (RMS and mean speed within 15%, SDF critical time
-//! within 25% of the trials' mean), which the model does **not** meet (its COP is about 1.7
-//! times too fast for its size; see the README's default-scenario section), kept as an ignored
-//! test that states the bar; and the bounds the fitted default does meet, which guard it
-//! against regressions (the earlier white-state-noise default swayed 12 times too fast).
+//! The fitting issue's bar (RMS and mean speed within 15%, SDF critical time within 25% of the
+//! trials' mean) is **not** met: the model's COP is about 1.7 times too fast and 0.73 times too
+//! small (the README's default-scenario section). That is a finding, reported as the verdict of
+//! `realdata.default_scenario` by `posture-cli reproduce`, not an ignored test. This test guards
+//! the bounds the fitted default does meet against regressions (the earlier white-state-noise
+//! default swayed 12 times too fast).
 
 use std::path::{Path, PathBuf};
 
@@ -25,10 +26,6 @@ const TRIALS: [&str; 6] = [
 ];
 /// Seeds of the simulated side (the issue's 20).
 const SEEDS: usize = 20;
-/// The issue's bar: AP RMS and mean speed within 15% of the trials' mean ...
-const ISSUE_RMS_SPEED_REL: f64 = 0.15;
-/// ... and the SDF critical time within 25%.
-const ISSUE_CRITICAL_TIME_REL: f64 = 0.25;
 
 fn bds_dir() -> Option<PathBuf> {
     if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
@@ -73,23 +70,6 @@ fn ratios(rec: &FeatureStats, sim: &FeatureStats) -> (f64, f64, f64) {
         sim.mean_speed_mm_s.mean / rec.mean_speed_mm_s.mean,
         sim.critical_time_s.unwrap().mean / rec.critical_time_s.unwrap().mean,
     )
-}
-
-#[test]
-#[ignore = "not met: the model's COP is ~1.7x too fast and ~0.73x too small (README, default scenario)"]
-fn the_default_meets_the_issue_fit_quality_bar() {
-    let Some((rec, sim)) = both() else { return };
-    let (rms, speed, tc) = ratios(&rec, &sim);
-    println!("simulated / recorded: RMS {rms:.3}, mean speed {speed:.3}, critical time {tc:.3}");
-    assert!((rms - 1.0).abs() <= ISSUE_RMS_SPEED_REL, "RMS ratio {rms}");
-    assert!(
-        (speed - 1.0).abs() <= ISSUE_RMS_SPEED_REL,
-        "speed ratio {speed}"
-    );
-    assert!(
-        (tc - 1.0).abs() <= ISSUE_CRITICAL_TIME_REL,
-        "critical time ratio {tc}"
-    );
 }
 
 /// What the fitted default does reach: the RMS within a factor 1.5 (the trials' own RMS spans
