@@ -19,6 +19,24 @@ pub const BDS_VISIONS: [&str; 2] = ["Open", "Closed"];
 /// Values of the table's `Surface` column.
 pub const BDS_SURFACES: [&str; 2] = ["Firm", "Foam"];
 
+/// Environment variable naming the directory of the shared BDS subset (read by
+/// [`find_bds_dir`]).
+pub const BDS_DIR_ENV: &str = "POSTURE_BDS_DIR";
+
+/// Where the shared BDS subset is: the directory named by `$POSTURE_BDS_DIR` if it is set
+/// (returned as given, whether or not it holds the files, so that a wrong setting fails
+/// loudly where it is read), otherwise the first of `ROOT/shared/data/bds` and
+/// `ROOT/../shared/data/bds` that holds [`BDS_INFO_FILE`]; `None` if neither does. `ROOT` is
+/// the repository's root (the checkout sits beside `shared/` on the project's machines).
+pub fn find_bds_dir(root: &Path) -> Option<PathBuf> {
+    if let Some(d) = std::env::var_os(BDS_DIR_ENV) {
+        return Some(PathBuf::from(d));
+    }
+    [root.join("shared/data/bds"), root.join("../shared/data/bds")]
+        .into_iter()
+        .find(|d| d.join(BDS_INFO_FILE).is_file())
+}
+
 /// Centimetres per metre (the table's `Height` is in cm).
 const CM_PER_M: f64 = 100.0;
 

@@ -21,7 +21,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use bds::{parse_bds, read_bds, BDS_HEADER};
-pub use bds_subjects::{load_bds_subjects, BDS_INFO_FILE, BDS_SURFACES, BDS_VISIONS};
+pub use bds_subjects::{
+    find_bds_dir, load_bds_subjects, BDS_DIR_ENV, BDS_INFO_FILE, BDS_SURFACES, BDS_VISIONS,
+};
 pub use c3d::{
     is_c3d, looks_like_c3d, parse_c3d, read_c3d, MAX_C3D_BYTES, PLATE_EDGE_MARGIN, RAW_GROUP,
 };
