@@ -15,6 +15,19 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// The command of `posture-cli SUBCOMMAND ARGS...` (for the commands' unit tests; panics if
+/// the line does not parse).
+#[cfg(test)]
+pub(crate) fn parse_command(subcommand: &str, args: &[&str]) -> Command {
+    Cli::try_parse_from(
+        ["posture-cli", subcommand]
+            .into_iter()
+            .chain(args.iter().copied()),
+    )
+    .expect("parses")
+    .command
+}
+
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {

@@ -1,39 +1,18 @@
 //! `posture-cli analyze`: JSON keys and values on a shared BDS trial, a CSV input, and bad input
 //! (exit code 2, a message naming file, line and field).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-cli-analyze-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join("BDS00001.txt").is_file())
-}
+use common::{
+    assert_exit_2_naming, assert_success, bds_dir, bin, entries, success_json, text_of, tmpdir,
+};
 
 #[test]
 fn analyze_bds_json_matches_the_published_values() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-        return;
-    };
+    let Some(dir) = bds_dir() else { return };
     let out_dir = tmpdir("bds");
     let csv = out_dir.join("summary.csv");
     let out = Command::new(bin())
@@ -44,12 +23,7 @@ fn analyze_bds_json_matches_the_published_values() {
         .arg(&csv)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = success_json(&out);
     let t = &v["trials"];
     assert_eq!(t.as_array().unwrap().len(), 2);
     let rel = |a: &serde_json::Value, b: f64| (a.as_f64().unwrap() - b).abs() / b;
@@ -102,12 +76,7 @@ fn analyze_csv_with_columns_and_rate() {
         ])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = success_json(&out);
     assert_eq!(v["trials"][0]["rate_hz"], 50.0);
     assert_eq!(v["trials"][0]["n"], 400);
 }
@@ -139,8 +108,7 @@ fn analyze_bad_input_exits_2_naming_file_line_field() {
         .args(["--cop-ap", "nope", "--cop-ml", "ml"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("\"nope\""));
+    assert_exit_2_naming(&out, "\"nope\"");
 
     let out = Command::new(bin())
         .arg("analyze")
@@ -148,8 +116,7 @@ fn analyze_bad_input_exits_2_naming_file_line_field() {
         .args(["--format", "bds"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.txt"));
+    assert_exit_2_naming(&out, "missing.txt");
 
     // csv without column options
     let out = Command::new(bin()).arg("analyze").arg(&f).output().unwrap();
@@ -221,8 +188,7 @@ fn analyze_c3d_detected_with_plates_and_errors() {
     let txt = d.join("t.csv");
     std::fs::write(&txt, "time,x,y\n0,1,2\n").unwrap();
     let out = run(&[txt.as_os_str(), "--plate".as_ref(), "1".as_ref()]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--plate"));
+    assert_exit_2_naming(&out, "--plate");
 
     // A truncated C3D: exit 2, the file and the data section named, no output left behind.
     let bytes = std::fs::read(c3d_fixture("bds00001_type2.c3d")).unwrap();
@@ -245,21 +211,13 @@ fn analyze_c3d_detected_with_plates_and_errors() {
 
 #[test]
 fn analyze_c3d_equals_its_bds_source() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-        return;
-    };
+    let Some(dir) = bds_dir() else { return };
     let out = run(&[
         dir.join("BDS00001.txt").as_os_str(),
         c3d_fixture("bds00001_type2.c3d").as_os_str(),
         "--json".as_ref(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = success_json(&out);
     let (b, c) = (&v["trials"][0], &v["trials"][1]);
     // posture-io's C3D_VS_BDS_REL_TOL (tests/c3d.rs): float32 channels, 6 printed decimals.
     for (group, key) in [
@@ -291,16 +249,8 @@ fn analyze_plot_writes_two_svgs_per_trial() {
         "--plot".as_ref(),
         figs.as_os_str(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mut names: Vec<String> = std::fs::read_dir(&figs)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    assert_success(&out);
+    let names = entries(&figs);
     assert_eq!(
         names,
         [
@@ -314,11 +264,7 @@ fn analyze_plot_writes_two_svgs_per_trial() {
         let svg = std::fs::read_to_string(figs.join(n)).unwrap();
         let doc = roxmltree::Document::parse(&svg).expect("valid SVG");
         assert_eq!(doc.root_element().tag_name().name(), "svg");
-        let text: String = doc
-            .descendants()
-            .filter(|c| c.is_text())
-            .filter_map(|c| c.text())
-            .collect();
+        let text = text_of(doc.root());
         let polylines = doc
             .descendants()
             .filter(|e| e.tag_name().name() == "polyline")
@@ -355,7 +301,6 @@ fn analyze_plot_writes_two_svgs_per_trial() {
         "--plot".as_ref(),
         figs2.as_os_str(),
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--plot"));
+    assert_exit_2_naming(&out, "--plot");
     assert!(!figs2.join("bds00001_type2_sdf.svg").exists());
 }

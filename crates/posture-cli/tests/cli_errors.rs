@@ -1,19 +1,11 @@
 //! Invalid input: exit code 2, one clear line on stderr naming the parameter, and no file
 //! written. Runs the built binary.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::Command;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-cli-test-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{assert_exit_2_naming, assert_success, bin, entries, success_json, tmpdir};
 
 /// (arguments, a word the error message must contain)
 fn bad_inputs(dir: &std::path::Path) -> Vec<(Vec<String>, &'static str)> {
@@ -82,9 +74,8 @@ fn each_invalid_input_exits_2_names_the_parameter_and_writes_nothing() {
             "args {args:?}: stderr does not name `{needle}`: {stderr}"
         );
         assert!(out.stdout.is_empty(), "args {args:?}: printed to stdout");
-        let left: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        let left: Vec<_> = entries(&dir)
+            .into_iter()
             .filter(|n| !n.ends_with(".toml"))
             .collect();
         assert!(left.is_empty(), "args {args:?}: files written: {left:?}");
@@ -98,8 +89,7 @@ fn linearize_rejects_bad_dt_with_exit_2() {
         .args(["linearize", "--dt", "-1"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--dt"));
+    assert_exit_2_naming(&out, "--dt");
 }
 
 #[test]
@@ -120,18 +110,11 @@ fn csv_is_written_completely_on_success() {
         .arg(&csv)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let text = std::fs::read_to_string(&csv).unwrap();
     // Header plus one line per step (2 s at 0.01 s).
     assert_eq!(text.lines().count(), 1 + 200);
-    let names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names = entries(&dir);
     assert_eq!(names.len(), 1, "temporary files left: {names:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -154,13 +137,7 @@ fn json_has_the_stable_keys_and_same_seed_is_identical() {
             ])
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        v
+        success_json(&out)
     };
     let a = run("7");
     for key in [

@@ -1,32 +1,11 @@
 //! `posture-cli fit` as a user runs it: the fitted scenario runs with `simulate --scenario`,
 //! the JSON has the keys of `posture.fit`, bad input exits 2 and writes nothing.
 
-use std::path::{Path, PathBuf};
+mod common;
+
 use std::process::Command;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-cli-fit-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join("BDS00001.txt").is_file())
-}
+use common::{bds_dir, bin, success_json, tmpdir};
 
 const FAST: &[&str] = &[
     "--controller",
@@ -41,10 +20,7 @@ const FAST: &[&str] = &[
 
 #[test]
 fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-        return;
-    };
+    let Some(dir) = bds_dir() else { return };
     let d = tmpdir("fit");
     let toml = d.join("fitted.toml");
     let figs = d.join("figs");
@@ -59,12 +35,7 @@ fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
         .arg("--json")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let j = success_json(&out);
     for k in [
         "params",
         "objective",
@@ -97,12 +68,7 @@ fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
         .arg(&toml)
         .output()
         .unwrap();
-    assert!(
-        sim.status.success(),
-        "{}",
-        String::from_utf8_lossy(&sim.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&sim.stdout).unwrap();
+    let s = success_json(&sim);
     assert_eq!(s["scenario"]["controller"]["q"].as_f64().unwrap(), q);
     assert_eq!(s["scenario"]["controller"]["kind"], "lqr");
     let _ = std::fs::remove_dir_all(&d);
@@ -110,10 +76,7 @@ fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
 
 #[test]
 fn bad_input_exits_2_names_the_parameter_and_writes_nothing() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-        return;
-    };
+    let Some(dir) = bds_dir() else { return };
     let d = tmpdir("fitbad");
     let toml = d.join("fitted.toml");
     let trial = dir.join("BDS00001.txt");

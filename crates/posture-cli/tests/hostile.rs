@@ -6,24 +6,17 @@
 //! write-through of a device is tested on `/dev/full` only after the same code path was seen
 //! to keep a FIFO in a temporary directory a FIFO.
 
+mod common;
+
 use std::os::unix::fs::FileTypeExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use common::{bin, stderr, tmpdir};
+
 /// Longest any case may take (each is refused up front or a run of at most a second).
 const CASE_TIMEOUT: Duration = Duration::from_secs(60);
-
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-hostile-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Wait for `child` at most [`CASE_TIMEOUT`]; kill it and fail past that.
 fn wait(mut child: Child, what: &str) -> Output {
@@ -50,10 +43,6 @@ fn run_in(dir: &Path, args: &[&str]) -> Output {
         .spawn()
         .unwrap();
     wait(child, &args.join(" "))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// Exit code 2 and a message containing every word of `words`.

@@ -1,32 +1,19 @@
 //! Ctrl-C during `simulate --out`: the file is finished with what was simulated, marked
 //! truncated, readable; never corrupt, and no temporary file stays behind.
 
-use std::path::{Path, PathBuf};
+mod common;
+
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-mcap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use common::{bin, entries, tmpdir};
 
 /// Start a long run, wait until it writes, send `signal`, and check what it left.
 fn interrupt_with(signal: libc::c_int, name: &str) {
     let dir = tmpdir(name);
     let path = dir.join("long.mcap");
     let figs = dir.join("figs");
-    let child = Command::new(env!("CARGO_BIN_EXE_posture-cli"))
+    let child = Command::new(bin())
         .args([
             "simulate",
             "--scenario",

@@ -2,36 +2,21 @@
 //! run's steps (compared with the same run's `--csv`, bit for bit), the metadata holds the
 //! scenario, version, git revision and summary; bad input exits 2 and writes nothing.
 
+mod common;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 use serde_json::Value;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_posture-cli"))
-}
+use common::{assert_success, entries, success_json, tmpdir};
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-mcap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
+/// Runs the binary (see [`common::run`]), which must exit rather than die by a signal.
 fn run(args: &[&str]) -> Output {
-    let out = bin().args(args).output().expect("run posture-cli");
+    let out = common::run(args);
     assert!(out.status.code().is_some(), "killed by a signal");
     out
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 struct Read {
@@ -101,11 +86,7 @@ fn mcap_holds_exactly_the_run_and_its_metadata() {
         "--out",
         mcap.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     assert_eq!(
         entries(&dir),
         ["run.csv", "run.mcap"],
@@ -315,12 +296,7 @@ fn fall_of_the_nonlinear_plant_is_recorded_up_to_the_fall() {
         path.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let json = success_json(&out);
     let r = read(&path);
     let steps = json["steps"].as_u64().unwrap() as usize;
     assert_eq!(r.topics["/state"].len(), steps);

@@ -1,23 +1,11 @@
 //! `posture-cli simulate --perturb` (the `response` object) and `posture-cli perturb` (the
 //! strategy table, its JSON, its figures, a fall ending a row, and bad input).
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
+use std::process::Output;
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-cli-perturb-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(bin()).args(args).output().unwrap()
-}
+use common::{run, tmpdir};
 
 fn json_of(out: &Output) -> serde_json::Value {
     assert!(

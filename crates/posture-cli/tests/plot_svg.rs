@@ -2,35 +2,15 @@
 //! valid SVG (they parse as XML), show the scenario, labelled axes with units, and axis ranges
 //! that cover the data's extremes; both commands draw the same figures.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
 
 use serde_json::Value;
 
+use common::{assert_exit, assert_success, entries, run, text_of, tmpdir};
+
 const FIGURES: [&str; 4] = ["angles.svg", "cop.svg", "sdf.svg", "torques.svg"];
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-plot-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_posture-cli"))
-        .args(args)
-        .output()
-        .expect("run posture-cli")
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 /// Text elements of an SVG: (text-anchor, content, y position).
 fn texts(svg: &str) -> Vec<(String, String, f64)> {
@@ -39,11 +19,7 @@ fn texts(svg: &str) -> Vec<(String, String, f64)> {
     doc.descendants()
         .filter(|n| n.tag_name().name() == "text")
         .map(|n| {
-            let content: String = n
-                .descendants()
-                .filter(|c| c.is_text())
-                .filter_map(|c| c.text())
-                .collect();
+            let content = text_of(n);
             let y = n
                 .attribute("y")
                 .and_then(|y| y.parse().ok())
@@ -136,22 +112,14 @@ fn figures_from_simulate_and_from_the_mcap_file_are_valid_and_show_the_data() {
         "--plot",
         figs1.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let out = run(&[
         "plot",
         mcap.to_str().unwrap(),
         "-o",
         figs2.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     assert_eq!(entries(&figs1), FIGURES);
     assert_eq!(entries(&figs2), FIGURES);
     for f in FIGURES {
@@ -270,21 +238,11 @@ fn plot_of_a_missing_or_foreign_file_exits_2_and_writes_nothing() {
         "-o",
         figs.to_str().unwrap(),
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_exit(&out, 2);
     let junk = dir.join("junk.mcap");
     std::fs::write(&junk, b"not an mcap file at all").unwrap();
     let out = run(&["plot", junk.to_str().unwrap(), "-o", figs.to_str().unwrap()]);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_exit(&out, 2);
     assert!(String::from_utf8_lossy(&out.stderr).contains("invalid FILE.mcap"));
     assert_eq!(entries(&dir), ["junk.mcap"], "no figures directory created");
     let _ = std::fs::remove_dir_all(&dir);

@@ -2,20 +2,30 @@
 //! (`eig(A − BK) / time_unit_s` for the continuous LQG, `ln(eig(A − BK)) / (dt time_unit_s)`
 //! for the discrete LQR), the keys are the issue's, and `--plot` writes the three figures.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::Command;
 
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;
+
+use common::{assert_success, bin, success_json};
 
 /// Eigenvalues recomputed from the printed matrices (17 significant digits) agree with the
 /// reported ones to this relative accuracy (the eigenvalue problem is well conditioned for
 /// the simple poles; the fourfold Padé poles of the closed loop are not compared here).
 const EIG_TOL: f64 = 1e-7;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
+/// An LQR design of the Winter body with white state noise (see
+/// `lqr_json_reproduces_its_poles_through_the_log_map`).
+const LQR_WHITE_STATE_NOISE: &[&str] = &[
+    "--controller",
+    "lqr",
+    "--body",
+    "winter",
+    "--noise-input",
+    "state",
+];
 
 fn poles_json(args: &[&str]) -> Value {
     let out = Command::new(bin())
@@ -24,12 +34,7 @@ fn poles_json(args: &[&str]) -> Value {
         .arg("--json")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    success_json(&out)
 }
 
 fn mat(v: &Value) -> DMatrix<f64> {
@@ -45,6 +50,14 @@ fn poles(v: &Value) -> Vec<Complex<f64>> {
         .iter()
         .map(|p| Complex::new(p["re"].as_f64().unwrap(), p["im"].as_f64().unwrap()))
         .collect()
+}
+
+/// The eigenvalues of `m`, each mapped by `f` (to the poles in 1/s).
+fn eigenvalues_mapped(
+    m: DMatrix<f64>,
+    f: impl Fn(&Complex<f64>) -> Complex<f64>,
+) -> Vec<Complex<f64>> {
+    m.complex_eigenvalues().iter().map(f).collect()
 }
 
 /// Every pole of `a` has a partner in `b` (one-to-one, greedy by distance) within `tol`.
@@ -102,17 +115,9 @@ fn lqg_json_reproduces_its_poles() {
     );
     assert_eq!((a.nrows(), b.ncols(), c.nrows()), (14, 2, 5));
     let beta = d["time_unit_s"].as_f64().unwrap();
-    let reg: Vec<Complex<f64>> = (&a - &b * &k)
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z / beta)
-        .collect();
+    let reg = eigenvalues_mapped(&a - &b * &k, |z| z / beta);
     same_set(&reg, &poles(&j["regulator"]), EIG_TOL);
-    let est: Vec<Complex<f64>> = (&a - &l * &c)
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z / beta)
-        .collect();
+    let est = eigenvalues_mapped(&a - &l * &c, |z| z / beta);
     same_set(&est, &poles(&j["estimator"]), EIG_TOL);
     // Blocks and counts: 4 pendulum, 2 activation, 8 delay.
     let count = |b: &str| {
@@ -135,42 +140,18 @@ fn lqg_json_reproduces_its_poles() {
 fn lqr_json_reproduces_its_poles_through_the_log_map() {
     // White state noise: the LQR report covers the four-state Kalman filter (the default young
     // adult's band-limited torque noise is refused, see `torque_noise_is_refused_by_name`).
-    let j = poles_json(&[
-        "--controller",
-        "lqr",
-        "--body",
-        "winter",
-        "--noise-input",
-        "state",
-        "--sensor-noise",
-        "0.001",
-    ]);
+    let j = poles_json(&[LQR_WHITE_STATE_NOISE, &["--sensor-noise", "0.001"]].concat());
     let d = &j["design"];
     assert_eq!(d["time_domain"], "discrete");
     let (a, b, k, l) = (mat(&d["A"]), mat(&d["B"]), mat(&d["K"]), mat(&d["L"]));
     let dt = d["dt"].as_f64().unwrap() * d["time_unit_s"].as_f64().unwrap();
-    let reg: Vec<Complex<f64>> = (&a - &b * &k)
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.ln() / dt)
-        .collect();
+    let reg = eigenvalues_mapped(&a - &b * &k, |z| z.ln() / dt);
     same_set(&reg, &poles(&j["regulator"]), EIG_TOL);
-    let est: Vec<Complex<f64>> = (&a - &l)
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.ln() / dt)
-        .collect();
+    let est = eigenvalues_mapped(&a - &l, |z| z.ln() / dt);
     same_set(&est, &poles(&j["estimator"]), EIG_TOL);
     assert_eq!(j["deadbeat"], 0);
     // Exact measurements: the filter is deadbeat, its four poles are counted, not listed.
-    let j = poles_json(&[
-        "--controller",
-        "lqr",
-        "--body",
-        "winter",
-        "--noise-input",
-        "state",
-    ]);
+    let j = poles_json(LQR_WHITE_STATE_NOISE);
     assert_eq!(j["deadbeat"], 8);
     assert!(j["estimator"].as_array().unwrap().is_empty());
 }
@@ -184,11 +165,7 @@ fn plot_writes_the_three_pole_maps_and_bad_input_exits_2() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     for f in [
         "fig3_open_loop.svg",
         "fig5_regulator.svg",

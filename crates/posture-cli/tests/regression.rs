@@ -19,14 +19,13 @@
 //! identical (`serde_json` writes the shortest representation that round-trips, so equal text
 //! is equal bits).
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::Command;
 
 use serde_json::Value;
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
+use common::bin;
 
 /// Keys whose meaning changed by design since the recording (see the module doc).
 const CHANGED_BY_DESIGN: &[&str] = &["sdf"];

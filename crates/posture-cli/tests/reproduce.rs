@@ -2,42 +2,13 @@
 //! writes nothing; a run writes the report directory complete (or, interrupted or failed,
 //! not at all); an earlier report is replaced, a user's files never.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_posture-cli"))
-}
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("posture-cli-repro-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join("BDSinfoCOP-subset.tsv").is_file())
-}
+use common::{assert_exit, bds_dir, bin, entries, stderr, tmpdir};
 
 fn reproduce(args: &[&str], out: &Path) -> Output {
     Command::new(bin())
@@ -49,8 +20,17 @@ fn reproduce(args: &[&str], out: &Path) -> Output {
         .unwrap()
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+/// The report's `results.json` in `report`, parsed.
+fn results_json(report: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(report.join("results.json")).unwrap()).unwrap()
+}
+
+/// When the report's `results.json` in `report` was last written.
+fn results_written(report: &Path) -> std::time::SystemTime {
+    std::fs::metadata(report.join("results.json"))
+        .unwrap()
+        .modified()
+        .unwrap()
 }
 
 /// The smallest study: the second paper's claims, quick, two seeds.
@@ -117,7 +97,7 @@ fn a_small_study_writes_the_four_outputs_and_prints_the_table() {
     let d = tmpdir("small");
     let out = d.join("report");
     let o = reproduce(SMALL, &out);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_exit(&o, 0);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("Wrote"), "{stdout}");
     assert!(stdout.contains("Wall time"), "{stdout}");
@@ -126,8 +106,7 @@ fn a_small_study_writes_the_four_outputs_and_prints_the_table() {
         ["figures", "report.html", "report.md", "results.json"]
     );
     assert_eq!(entries(&d), ["report"], "no temporary directory left");
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let json = results_json(&out);
     assert!(
         json["runs"].is_u64() && json["wall_s"].is_number(),
         "{json}"
@@ -162,7 +141,7 @@ fn json_prints_results_json_and_writes_nothing_without_output() {
         .arg("--json")
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_exit(&o, 0);
     let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(json["claims"].is_array(), "{json}");
     assert!(json["runs"].is_u64(), "{json}");
@@ -175,24 +154,18 @@ fn an_earlier_report_is_replaced_and_a_users_directory_refused() {
     let d = tmpdir("replace");
     let out = d.join("report");
     let o = reproduce(SMALL, &out);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let before = std::fs::metadata(out.join("results.json"))
-        .unwrap()
-        .modified()
-        .unwrap();
+    assert_exit(&o, 0);
+    let before = results_written(&out);
     std::thread::sleep(Duration::from_millis(20));
     let o = reproduce(SMALL, &out);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let after = std::fs::metadata(out.join("results.json"))
-        .unwrap()
-        .modified()
-        .unwrap();
+    assert_exit(&o, 0);
+    let after = results_written(&out);
     assert!(after > before, "the earlier report was not replaced");
     assert_eq!(entries(&d), ["report"]);
     // A file this command did not write: refused before the study, and kept.
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let o = reproduce(SMALL, &out);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit(&o, 2);
     assert!(stderr(&o).contains("--output"), "{}", stderr(&o));
     assert!(stderr(&o).contains("notes.txt"), "{}", stderr(&o));
     assert_eq!(
@@ -204,7 +177,7 @@ fn an_earlier_report_is_replaced_and_a_users_directory_refused() {
     let f = d.join("file");
     std::fs::write(&f, "x").unwrap();
     let o = reproduce(SMALL, &f);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit(&o, 2);
     assert!(stderr(&o).contains("not a directory"), "{}", stderr(&o));
     std::fs::remove_dir_all(&d).unwrap();
 }
@@ -217,15 +190,17 @@ fn a_failed_run_leaves_no_directory() {
     let broken = d.join("broken-bds");
     std::fs::create_dir(&broken).unwrap();
     let out = d.join("report");
-    let o = Command::new(bin())
-        .arg("reproduce")
-        .args(["--quick", "--seeds", "2", "--recordings"])
-        .arg(&broken)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = reproduce(
+        &[
+            "--quick",
+            "--seeds",
+            "2",
+            "--recordings",
+            broken.to_str().unwrap(),
+        ],
+        &out,
+    );
+    assert_exit(&o, 2);
     assert!(
         stderr(&o).contains("BDSinfoCOP-subset.tsv"),
         "{}",
@@ -240,9 +215,8 @@ fn missing_recordings_warn_and_the_report_says_why() {
     let d = tmpdir("norec");
     let out = d.join("report");
     let missing = d.join("no-such-bds");
-    let o = Command::new(bin())
-        .arg("reproduce")
-        .args([
+    let o = reproduce(
+        &[
             "--paper",
             "li2012",
             "--claim",
@@ -251,12 +225,10 @@ fn missing_recordings_warn_and_the_report_says_why() {
             "--seeds",
             "2",
             "--recordings",
-        ])
-        .arg(&missing)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+            missing.to_str().unwrap(),
+        ],
+        &out,
+    );
     if o.status.code() != Some(0) {
         panic!("{}", stderr(&o));
     }
@@ -275,10 +247,7 @@ fn missing_recordings_warn_and_the_report_says_why() {
 
 #[test]
 fn ctrl_c_exits_130_and_leaves_no_directory() {
-    let Some(bds) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-        return;
-    };
+    let Some(bds) = bds_dir() else { return };
     let d = tmpdir("sigint");
     let out = d.join("report");
     let child = Command::new(bin())
@@ -302,9 +271,7 @@ fn ctrl_c_exits_130_and_leaves_no_directory() {
     assert_eq!(unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) }, 0);
     let o = child.wait_with_output().unwrap();
     if o.status.code() == Some(0) {
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap())
-                .unwrap();
+        let json = results_json(&out);
         assert!(
             json["claims"].as_array().unwrap().is_empty(),
             "a study with claims finished within 0.5 s"
@@ -313,7 +280,7 @@ fn ctrl_c_exits_130_and_leaves_no_directory() {
         std::fs::remove_dir_all(&d).unwrap();
         return;
     }
-    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert_exit(&o, 130);
     assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
     assert!(entries(&d).is_empty(), "left {:?}", entries(&d));
     std::fs::remove_dir_all(&d).unwrap();
@@ -335,9 +302,8 @@ fn claim_selects_the_claims_run() {
         ],
         &out,
     );
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_exit(&o, 0);
+    let json = results_json(&out);
     let ids: Vec<&str> = json["claims"]
         .as_array()
         .unwrap()

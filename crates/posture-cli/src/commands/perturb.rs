@@ -382,16 +382,10 @@ mod tests {
     use clap::Parser;
 
     use super::*;
-    use crate::args::{Cli, Command};
+    use crate::args::{parse_command, Cli, Command};
 
     fn args(v: &[&str]) -> PerturbArgs {
-        let cli = Cli::try_parse_from(
-            ["posture-cli", "perturb"]
-                .into_iter()
-                .chain(v.iter().copied()),
-        )
-        .expect("parses");
-        match cli.command {
+        match parse_command("perturb", v) {
             Command::Perturb(a) => *a,
             _ => unreachable!("perturb subcommand"),
         }
@@ -435,36 +429,30 @@ mod tests {
 
     #[test]
     fn bad_sweeps_are_input_errors_naming_the_flag() {
-        let e = sweep_from_args(&args(&[
-            "--channel",
-            "ankle",
-            "--magnitudes",
-            "1",
-            "--csv",
-            "x.csv",
-        ]))
-        .unwrap_err();
-        assert!(e.to_string().contains("--csv"), "{e}");
-        let e = sweep_from_args(&args(&[
-            "--channel",
-            "ankle",
-            "--magnitudes",
-            "1",
-            "--duration",
-            "-1",
-        ]))
-        .unwrap_err();
-        assert!(e.to_string().contains("duration"), "{e}");
-        let e = sweep_from_args(&args(&[
-            "--channel",
-            "ankle",
-            "--kind",
-            "sine",
-            "--magnitudes",
-            "1",
-        ]))
-        .unwrap_err();
-        assert!(e.to_string().contains("frequency_hz"), "{e}");
+        for (v, named) in [
+            (
+                &["--channel", "ankle", "--magnitudes", "1", "--csv", "x.csv"],
+                "--csv",
+            ),
+            (
+                &[
+                    "--channel",
+                    "ankle",
+                    "--magnitudes",
+                    "1",
+                    "--duration",
+                    "-1",
+                ],
+                "duration",
+            ),
+            (
+                &["--channel", "ankle", "--kind", "sine", "--magnitudes", "1"],
+                "frequency_hz",
+            ),
+        ] {
+            let e = sweep_from_args(&args(v)).unwrap_err();
+            assert!(e.to_string().contains(named), "{e}");
+        }
         assert!(Cli::try_parse_from([
             "posture-cli",
             "perturb",

@@ -476,17 +476,11 @@ mod tests {
     use clap::Parser;
 
     use super::*;
-    use crate::args::{Cli, Command};
+    use crate::args::{parse_command, Cli, Command};
     use posture_sim::{EstimatorKind, NoiseInput, PlantKind};
 
     fn args(v: &[&str]) -> SimulateArgs {
-        let cli = Cli::try_parse_from(
-            std::iter::once("posture-cli")
-                .chain(std::iter::once("simulate"))
-                .chain(v.iter().copied()),
-        )
-        .expect("parses");
-        match cli.command {
+        match parse_command("simulate", v) {
             Command::Simulate(a) => *a,
             _ => unreachable!("simulate subcommand"),
         }
