@@ -42,6 +42,15 @@ fn two_lines(t: &[f64], tc: f64, yc: f64, b1: f64, b2: f64) -> Vec<f64> {
         .collect()
 }
 
+/// [`fit_sdf`] of the curve `(t, y)` with the default options.
+fn fit_default(t: Vec<f64>, y: Vec<f64>) -> SdfFit {
+    let curve = SdfCurve {
+        lags_s: t,
+        msd_mm2: y,
+    };
+    fit_sdf(&curve, &SdfFitOptions::default()).unwrap()
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
 }
@@ -132,14 +141,7 @@ fn metrics_fit_recovers_exact_breakpoint_on_a_grid_lag() {
     let t = lags();
     let (tc, yc, b1, b2) = (2.0, 7.0, 3.0, -0.5);
     let y = two_lines(&t, tc, yc, b1, b2);
-    let fit = fit_sdf(
-        &SdfCurve {
-            lags_s: t,
-            msd_mm2: y,
-        },
-        &SdfFitOptions::default(),
-    )
-    .unwrap();
+    let fit = fit_default(t, y);
     assert!((fit.critical_time_s - tc).abs() <= EXACT_TOL, "{fit:?}");
     assert!(rel(fit.critical_msd_mm2, yc) <= EXACT_TOL, "{fit:?}");
     assert!(rel(fit.d_short_mm2_s, b1 / 2.0) <= EXACT_TOL, "{fit:?}");
@@ -181,14 +183,7 @@ fn metrics_fit_straight_line_gives_equal_coefficients() {
     // A pure random-walk SDF (one slope): any breakpoint fits; both D must equal slope / 2.
     let t = lags();
     let y: Vec<f64> = t.iter().map(|&t| 0.3 + 4.0 * t).collect();
-    let fit = fit_sdf(
-        &SdfCurve {
-            lags_s: t,
-            msd_mm2: y,
-        },
-        &SdfFitOptions::default(),
-    )
-    .unwrap();
+    let fit = fit_default(t, y);
     assert!(rel(fit.d_short_mm2_s, 2.0) <= EXACT_TOL, "{fit:?}");
     assert!(rel(fit.d_long_mm2_s, 2.0) <= EXACT_TOL, "{fit:?}");
     assert!(
@@ -223,14 +218,7 @@ fn metrics_fit_noisy_curve_within_statistical_tolerance() {
         .into_iter()
         .map(|v| v + sigma * gaussian(&mut rng))
         .collect();
-    let fit = fit_sdf(
-        &SdfCurve {
-            lags_s: t,
-            msd_mm2: y,
-        },
-        &SdfFitOptions::default(),
-    )
-    .unwrap();
+    let fit = fit_default(t, y);
     assert!((fit.critical_time_s - tc).abs() <= N_SE * SE_TC, "{fit:?}");
     assert!(
         (fit.critical_msd_mm2 - b1 * tc).abs() <= N_SE * SE_YC,
@@ -419,37 +407,55 @@ fn metrics_fit_bad_input_names_the_parameter() {
     };
     assert_eq!(name_of(&empty, &d), "lags_s");
 
-    let o = SdfFitOptions {
-        min_points_per_region: 1,
-        ..d
-    };
-    assert_eq!(name_of(&good, &o), "min_points_per_region");
-    let o = SdfFitOptions {
-        fit_max_lag_s: Some(0.03),
-        ..d
-    };
-    assert_eq!(name_of(&good, &o), "fit_max_lag_s");
-    let o = SdfFitOptions {
-        fit_min_lag_s: Some(9.97),
-        ..d
-    };
-    assert_eq!(name_of(&good, &o), "fit_min_lag_s");
-    let o = SdfFitOptions {
-        fit_min_lag_s: Some(f64::NAN),
-        ..d
-    };
-    assert_eq!(name_of(&good, &o), "fit_min_lag_s");
-    let o = SdfFitOptions {
-        breakpoint_min_s: Some(4.0),
-        breakpoint_max_s: Some(3.0),
-        ..d
-    };
-    assert_eq!(name_of(&good, &o), "breakpoint_min_s");
-    let o = SdfFitOptions {
-        breakpoint_min_s: Some(20.0),
-        ..d
-    };
-    assert_eq!(name_of(&good, &o), "breakpoint_min_s");
+    // Options that leave no valid fit, with the parameter the error names.
+    let bad_options = [
+        (
+            SdfFitOptions {
+                min_points_per_region: 1,
+                ..d
+            },
+            "min_points_per_region",
+        ),
+        (
+            SdfFitOptions {
+                fit_max_lag_s: Some(0.03),
+                ..d
+            },
+            "fit_max_lag_s",
+        ),
+        (
+            SdfFitOptions {
+                fit_min_lag_s: Some(9.97),
+                ..d
+            },
+            "fit_min_lag_s",
+        ),
+        (
+            SdfFitOptions {
+                fit_min_lag_s: Some(f64::NAN),
+                ..d
+            },
+            "fit_min_lag_s",
+        ),
+        (
+            SdfFitOptions {
+                breakpoint_min_s: Some(4.0),
+                breakpoint_max_s: Some(3.0),
+                ..d
+            },
+            "breakpoint_min_s",
+        ),
+        (
+            SdfFitOptions {
+                breakpoint_min_s: Some(20.0),
+                ..d
+            },
+            "breakpoint_min_s",
+        ),
+    ];
+    for (o, name) in &bad_options {
+        assert_eq!(name_of(&good, o), *name, "{o:?}");
+    }
     let o = SdfFitOptions {
         breakpoint_max_s: Some(0.02),
         ..d

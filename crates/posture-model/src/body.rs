@@ -164,6 +164,20 @@ const W_FOOT_LENGTH: f64 = 0.152;
 // is at the middle of the foot.
 const HEEL_FRACTION: f64 = 0.2;
 
+/// `Ok` when `v` is a finite number in `[lo, hi]`; otherwise the error names `name` and `v`,
+/// and states the range in `unit` followed by `note` (empty, or ` (why)`).
+fn check_in_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str, note: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(ModelError::invalid(
+            name,
+            Num(v),
+            format!("a number in [{}, {}] {unit}{note}", Num(lo), Num(hi)),
+        ))
+    }
+}
+
 /// Leg (shank + thigh, both legs) from Winter's table for leg length
 /// `leg_length` (ankle to hip): returns the combined segment with total mass fraction scaled
 /// by `mass`. The knee is placed at Winter's knee height fraction of the leg.
@@ -278,19 +292,8 @@ impl Body {
     /// The height must lie in [`HEIGHT_RANGE_M`] and the mass in [`SUBJECT_MASS_RANGE_KG`];
     /// otherwise the error names the parameter, its value and the valid range.
     pub fn from_height_mass(height_m: f64, mass_kg: f64) -> Result<Self> {
-        let in_range = |name: &str, v: f64, (lo, hi): (f64, f64), unit: &str| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(ModelError::invalid(
-                    name,
-                    Num(v),
-                    format!("a number in [{}, {}] {unit}", Num(lo), Num(hi)),
-                ))
-            }
-        };
-        in_range("height", height_m, HEIGHT_RANGE_M, "m")?;
-        in_range("mass", mass_kg, SUBJECT_MASS_RANGE_KG, "kg")?;
+        check_in_range("height", height_m, HEIGHT_RANGE_M, "m", "")?;
+        check_in_range("mass", mass_kg, SUBJECT_MASS_RANGE_KG, "kg", "")?;
         let name = format!("winter-scaled ({} m, {} kg)", Num(height_m), Num(mass_kg));
         let body = Self::winter_scaled(height_m, mass_kg, &name);
         body.validate()?;
@@ -427,16 +430,8 @@ impl Body {
                 Err(ModelError::invalid(name, Num(v), format!(">= 0 {unit}")))
             }
         }
-        fn within(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str, why: &str) -> Result<()> {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(ModelError::invalid(
-                    name,
-                    Num(v),
-                    format!("a number in [{}, {}] {unit} ({why})", Num(lo), Num(hi)),
-                ))
-            }
+        fn within(name: &str, v: f64, range: (f64, f64), unit: &str, why: &str) -> Result<()> {
+            check_in_range(name, v, range, unit, &format!(" ({why})"))
         }
         if self.name.chars().count() > MAX_NAME_CHARS {
             return Err(ModelError::invalid(

@@ -56,6 +56,15 @@ pub struct LinearModel {
     pub units: UnitSystem,
 }
 
+/// `β` of `units`, and the state scaling `T = diag(1, 1, β, β)` between SI and dimensionless
+/// states with its inverse.
+fn rate_scaling(units: &Units) -> (f64, Matrix4<f64>, Matrix4<f64>) {
+    let bt = units.beta;
+    let t = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, bt, bt));
+    let tinv = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, 1.0 / bt, 1.0 / bt));
+    (bt, t, tinv)
+}
+
 /// One mode of the open-loop linear model (a real eigenvalue pair `±λ` or a complex one).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Mode {
@@ -119,9 +128,7 @@ impl LinearModel {
                 "an SI model to convert",
             ));
         }
-        let bt = units.beta;
-        let t = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, bt, bt));
-        let tinv = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, 1.0 / bt, 1.0 / bt));
+        let (bt, t, tinv) = rate_scaling(units);
         Ok(Self {
             a: bt * t * self.a * tinv,
             b: bt * units.torque * t * self.b,
@@ -141,9 +148,7 @@ impl LinearModel {
                 "a dimensionless model to convert",
             ));
         }
-        let bt = units.beta;
-        let t = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, bt, bt));
-        let tinv = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, 1.0 / bt, 1.0 / bt));
+        let (bt, t, tinv) = rate_scaling(units);
         Ok(Self {
             a: tinv * self.a * t / bt,
             b: tinv * self.b / (bt * units.torque),

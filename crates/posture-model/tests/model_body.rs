@@ -304,25 +304,20 @@ fn toml_errors() {
             "bad TOML accepted: {text}"
         );
     }
-    match Body::from_toml_str("preset = 3") {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "preset"),
-        other => panic!("{other:?}"),
+    // An invalid value names the field; values are validated after merging.
+    for (text, field) in [
+        ("preset = 3", "preset"),
+        ("[foot]\nheel_x = 0.1", "foot.heel_x"),
+        ("preset = \"winter\"\n[trunk]\nmass = -55.0", "trunk.mass"),
+        ("[limits]\ntheta1_min = nan", "limits.theta1_min"),
+    ] {
+        match Body::from_toml_str(text) {
+            Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, field, "{text}"),
+            other => panic!("{text}: {other:?}"),
+        }
     }
     match Body::from_toml_str("preset = \"tall\"") {
         Err(ModelError::UnknownPreset { name, .. }) => assert_eq!(name, "tall"),
-        other => panic!("{other:?}"),
-    }
-    // Values are validated after merging, with the field named.
-    match Body::from_toml_str("[foot]\nheel_x = 0.1") {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "foot.heel_x"),
-        other => panic!("{other:?}"),
-    }
-    match Body::from_toml_str("preset = \"winter\"\n[trunk]\nmass = -55.0") {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "trunk.mass"),
-        other => panic!("{other:?}"),
-    }
-    match Body::from_toml_str("[limits]\ntheta1_min = nan") {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "limits.theta1_min"),
         other => panic!("{other:?}"),
     }
 }

@@ -464,28 +464,38 @@ fn max_abs<I: IntoIterator<Item = f64>>(it: I) -> f64 {
     it.into_iter().fold(0.0, |m, v| m.max(v.abs()))
 }
 
+/// Central differences of `f` at `(x0, u0)` along each state (step [`H_STATE`]) and each
+/// torque (step [`H_TORQUE`]): `(f(x0 + h e_j) − f(x0 − h e_j)) / 2h`.
+fn central_differences<T>(
+    f: impl Fn(&State, &Input) -> T,
+    x0: &State,
+    u0: &Input,
+) -> ([T; 4], [T; 2])
+where
+    T: std::ops::Sub<Output = T> + std::ops::Div<f64, Output = T>,
+{
+    let dx = std::array::from_fn(|j| {
+        let mut e = State::zeros();
+        e[j] = H_STATE;
+        (f(&(x0 + e), u0) - f(&(x0 - e), u0)) / (2.0 * H_STATE)
+    });
+    let du = std::array::from_fn(|j| {
+        let mut e = Input::zeros();
+        e[j] = H_TORQUE;
+        (f(x0, &(u0 + e)) - f(x0, &(u0 - e))) / (2.0 * H_TORQUE)
+    });
+    (dx, du)
+}
+
 #[test]
 fn state_space_matrices_match_finite_differences() {
     for body in presets() {
         let lin = LinearModel::linearize(&body).unwrap();
         let x0 = State::zeros();
         let u0 = Input::zeros();
-        let mut a_fd = Matrix4::zeros();
-        let mut b_fd = Matrix4x2::zeros();
-        for j in 0..4 {
-            let mut e = State::zeros();
-            e[j] = H_STATE;
-            let col = (derivative(&body, &(x0 + e), &u0) - derivative(&body, &(x0 - e), &u0))
-                / (2.0 * H_STATE);
-            a_fd.set_column(j, &col);
-        }
-        for j in 0..2 {
-            let mut e = Input::zeros();
-            e[j] = H_TORQUE;
-            let col = (derivative(&body, &x0, &(u0 + e)) - derivative(&body, &x0, &(u0 - e)))
-                / (2.0 * H_TORQUE);
-            b_fd.set_column(j, &col);
-        }
+        let (dx, du) = central_differences(|x, u| derivative(&body, x, u), &x0, &u0);
+        let a_fd = Matrix4::from_columns(&dx);
+        let b_fd = Matrix4x2::from_columns(&du);
         let sa = max_abs(lin.a.iter().copied());
         let sb = max_abs(lin.b.iter().copied());
         assert!(
@@ -524,22 +534,9 @@ fn cop_rows_match_finite_differences() {
         let want0 = body.foot.mass * body.foot.com_x / body.total_mass();
         assert!((cop0 - lin.cop_equilibrium).abs() <= 1e-15, "{}", body.name);
         assert!((cop0 - want0).abs() <= 1e-15, "{}", body.name);
-        let mut c_fd = RowVector4::zeros();
-        let mut d_fd = RowVector2::zeros();
-        for j in 0..4 {
-            let mut e = State::zeros();
-            e[j] = H_STATE;
-            c_fd[j] = (cop_foot_balance(&body, &(x0 + e), &u0)
-                - cop_foot_balance(&body, &(x0 - e), &u0))
-                / (2.0 * H_STATE);
-        }
-        for j in 0..2 {
-            let mut e = Input::zeros();
-            e[j] = H_TORQUE;
-            d_fd[j] = (cop_foot_balance(&body, &x0, &(u0 + e))
-                - cop_foot_balance(&body, &x0, &(u0 - e)))
-                / (2.0 * H_TORQUE);
-        }
+        let (dx, du) = central_differences(|x, u| cop_foot_balance(&body, x, u), &x0, &u0);
+        let c_fd = RowVector4::from(dx);
+        let d_fd = RowVector2::from(du);
         // COP ~ 1e-2 m, so the round-off eps |COP| / h ~ 2e-12 m/rad, well inside.
         let sc = max_abs(lin.c.iter().copied());
         let sd = max_abs(lin.d.iter().copied());

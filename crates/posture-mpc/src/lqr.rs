@@ -46,7 +46,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::{ControlStatus, Controller};
 use crate::error::{MpcError, Result};
-use crate::riccati::{solve_dare, solve_dare_fixed, spectral_radius, RiccatiSettings};
+use crate::riccati::{check_shape, solve_dare, solve_dare_fixed, spectral_radius, RiccatiSettings};
 
 /// Largest COP weight `q` accepted (LQR and NQR; dimensionless): the default is 10, and
 /// beyond this the Riccati equations are so badly scaled that their solutions are noise.
@@ -286,19 +286,9 @@ pub fn design_dense_with(
 ) -> Result<DenseLqrDesign> {
     weights.validate()?;
     let nz = sys.dim();
-    let shape = |what: &str, m: &Mat<f64>, r: usize, c: usize| -> Result<()> {
-        if m.nrows() != r || m.ncols() != c {
-            return Err(MpcError::DimensionMismatch {
-                what: what.into(),
-                expected: format!("{r}x{c}"),
-                got: format!("{}x{}", m.nrows(), m.ncols()),
-            });
-        }
-        Ok(())
-    };
-    shape("AugmentedSystem.b", &sys.b, nz, 2)?;
-    shape("AugmentedSystem.c_cop", &sys.c_cop, 1, nz)?;
-    shape("AugmentedSystem.d_cop", &sys.d_cop, 1, 2)?;
+    check_shape("AugmentedSystem.b", sys.b.as_ref(), nz, 2)?;
+    check_shape("AugmentedSystem.c_cop", sys.c_cop.as_ref(), 1, nz)?;
+    check_shape("AugmentedSystem.d_cop", sys.d_cop.as_ref(), 1, 2)?;
     let w = faer::Scale(weights.q);
     let qz = w * (sys.c_cop.transpose() * &sys.c_cop);
     let nz_cross = w * (sys.c_cop.transpose() * &sys.d_cop);

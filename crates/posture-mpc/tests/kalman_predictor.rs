@@ -7,8 +7,11 @@
 //!   wrong noise model fails the same statistics (so the checks can fail);
 //! - it predicts better than the exact predictor applied to noisy measurements.
 
+mod common;
+
+use common::model;
 use nalgebra::{Matrix4, Vector2, Vector4};
-use posture_model::{Body, DelaySteps, DiscreteModel, LinearModel, Units};
+use posture_model::{DelaySteps, DiscreteModel};
 use posture_mpc::kalman::{KalmanNoise, KalmanPredictor};
 use posture_mpc::lqr::{design, LqrDesign, LqrWeights};
 use rand::SeedableRng;
@@ -30,17 +33,6 @@ const WHITENESS_SIGMAS: f64 = 4.5;
 /// Sample covariance of the whitened innovations vs `I`: the standard error of an entry is
 /// ≤ √(2 / SAMPLES) ≈ 0.007; 5 standard errors.
 const COVARIANCE_SIGMAS: f64 = 5.0;
-
-fn model(dt_s: f64) -> DiscreteModel {
-    let body = Body::default();
-    let units = Units::of(&body);
-    LinearModel::linearize(&body)
-        .unwrap()
-        .nondimensional(&units)
-        .unwrap()
-        .discretize(units.time_to_nd(dt_s))
-        .unwrap()
-}
 
 #[derive(Clone, Copy)]
 enum Noise {

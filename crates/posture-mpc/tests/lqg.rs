@@ -3,9 +3,9 @@
 //!
 //! Run with `--nocapture` to see the poles.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod counting_alloc;
 
+use counting_alloc::allocations_during;
 use faer::Mat;
 use nalgebra::{Complex, DMatrix, DVector};
 use posture_model::{Body, ExtendedPlant, ExtendedSettings, StateBlock};
@@ -13,29 +13,6 @@ use posture_mpc::riccati::{solve_care, RiccatiSettings};
 use posture_mpc::{
     LoopPart, LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights, MpcError,
 };
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 /// Scalar CARE vs its closed form: both are a handful of flops, so rounding only.
 const SCALAR_TOL: f64 = 1e-12;
@@ -437,22 +414,18 @@ fn discrete_lqg_from_an_initial_lean_decays_to_zero() {
 fn lqg_steps_do_not_allocate() {
     let design = paper_design();
     let mut ctrl = design.controller(0.01).unwrap();
-    let before = ALLOCATIONS.with(|c| c.get());
-    let mut acc = 0.0;
-    for k in 0..1000 {
-        let s = (k as f64 * 0.01).sin() * 1e-3;
-        let u = ctrl.command(&[s, -s, 0.5 * s, 0.0, 0.1 * s]);
-        ctrl.set_applied([u[0], 0.9 * u[1]]);
-        acc += u[0] + u[1];
-    }
-    let after = ALLOCATIONS.with(|c| c.get());
+    let (acc, count) = allocations_during(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            let s = (k as f64 * 0.01).sin() * 1e-3;
+            let u = ctrl.command(&[s, -s, 0.5 * s, 0.0, 0.1 * s]);
+            ctrl.set_applied([u[0], 0.9 * u[1]]);
+            acc += u[0] + u[1];
+        }
+        acc
+    });
     assert!(acc.is_finite());
-    assert_eq!(
-        after - before,
-        0,
-        "{} allocations in 1000 LQG steps",
-        after - before
-    );
+    assert_eq!(count, 0, "{count} allocations in 1000 LQG steps");
 }
 
 #[test]

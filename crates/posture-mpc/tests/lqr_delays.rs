@@ -4,9 +4,12 @@
 //! `τ_s = τ_a ∈ {0, 0.05, 0.1, 0.2, 0.3} s` at `dt ∈ {0.01, 0.1} s`; all closed loops are
 //! stable.
 
+mod common;
+
+use common::model;
 use faer::c64;
 use nalgebra::{Vector2, Vector4};
-use posture_model::{Body, DelaySteps, DiscreteModel, LinearModel, ModelError, Units};
+use posture_model::{DelaySteps, ModelError};
 use posture_mpc::lqr::{design, design_dense, structured_command, LqrWeights};
 
 /// Command agreement, relative to the largest command of the run. The two designs solve
@@ -23,17 +26,6 @@ const COMMAND_TOL: f64 = 1e-9;
 const EIG_TOL: f64 = 1e-8;
 
 const DELAYS_S: [f64; 5] = [0.0, 0.05, 0.1, 0.2, 0.3];
-
-fn model(dt_s: f64) -> DiscreteModel {
-    let body = Body::default();
-    let units = Units::of(&body);
-    LinearModel::linearize(&body)
-        .unwrap()
-        .nondimensional(&units)
-        .unwrap()
-        .discretize(units.time_to_nd(dt_s))
-        .unwrap()
-}
 
 fn check(dt_s: f64, delay_s: f64) {
     let delays = match DelaySteps::from_seconds(delay_s, delay_s, dt_s) {

@@ -52,8 +52,7 @@ fn compare_with(
         assert_eq!(newton.status.newton.outcome, NewtonOutcome::Converged);
         let clar = s.solve_clarabel(&x0).unwrap().clone();
         assert_eq!(clar.status.backend, Backend::Clarabel);
-        let du = max_diff(&newton.commands, &clar.commands) / max_abs(&newton.commands);
-        let dc = (newton.cost - clar.cost).abs() / newton.cost;
+        let (du, dc) = plan_difference(&clar, &newton);
         let tag = format!("p {p} dt {dt} N {n} delay {delay} amp {amp}");
         assert!(du <= command_tol, "{tag}: commands differ by {du:e} (rel)");
         assert!(

@@ -36,8 +36,7 @@ fn modal_and_original_coordinates_agree() {
             let b = orig.solve_newton(&x0, Start::Cold).unwrap().clone();
             assert_eq!(a.status.newton.outcome, NewtonOutcome::Converged);
             assert_eq!(b.status.newton.outcome, NewtonOutcome::Converged);
-            let du = max_diff(&a.commands, &b.commands) / max_abs(&b.commands);
-            let dc = (a.cost - b.cost).abs() / b.cost;
+            let (du, dc) = plan_difference(&a, &b);
             assert!(
                 du <= COMMAND_TOL,
                 "dt {dt} amp {amp}: commands differ by {du:e}"

@@ -86,31 +86,30 @@ fn bad_horizon_model_gain_settings_and_state_are_named() {
         name_of(NqrSolver::new(&m, w, 40, kb, s).unwrap_err()),
         "cold_gain"
     );
-    let mut sb = s;
-    sb.line_search.armijo = 0.7;
+    let with_settings = |change: fn(&mut NqrSettings)| {
+        let mut sb = s;
+        change(&mut sb);
+        name_of(NqrSolver::new(&m, w, 40, k, sb).unwrap_err())
+    };
     assert_eq!(
-        name_of(NqrSolver::new(&m, w, 40, k, sb).unwrap_err()),
+        with_settings(|s| s.line_search.armijo = 0.7),
         "line_search.armijo"
     );
-    let mut sb = s;
-    sb.line_search.backtrack = 1.0;
     assert_eq!(
-        name_of(NqrSolver::new(&m, w, 40, k, sb).unwrap_err()),
+        with_settings(|s| s.line_search.backtrack = 1.0),
         "line_search.backtrack"
     );
-    let mut sb = s;
-    sb.newton.tolerance = -1.0;
     assert_eq!(
-        name_of(NqrSolver::new(&m, w, 40, k, sb).unwrap_err()),
+        with_settings(|s| s.newton.tolerance = -1.0),
         "newton.tolerance"
     );
-    let mut sb = s;
-    sb.fallback.tol_feas = 0.0;
     assert_eq!(
-        name_of(NqrSolver::new(&m, w, 40, k, sb).unwrap_err()),
+        with_settings(|s| s.fallback.tol_feas = 0.0),
         "fallback.tol_feas"
     );
 
+    let mut sb = s;
+    sb.fallback.tol_feas = 0.0;
     let mut solver = NqrSolver::new(&m, w, 40, k, s).unwrap();
     assert_eq!(
         name_of(solver.set_settings(sb).unwrap_err()),

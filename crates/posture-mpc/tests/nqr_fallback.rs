@@ -48,8 +48,7 @@ fn forced_newton_failure_falls_back_to_clarabel_with_the_same_answer() {
         assert_eq!(cs.iterations, cl.iterations as usize);
         assert!(cs.time_s > 0.0);
 
-        let du = max_diff(&sol.commands, &reference.commands) / max_abs(&reference.commands);
-        let dc = (sol.cost - reference.cost).abs() / reference.cost;
+        let (du, dc) = plan_difference(sol, &reference);
         assert!(
             du <= COMMAND_TOL,
             "dt {dt} amp {amp}: commands differ by {du:e}"

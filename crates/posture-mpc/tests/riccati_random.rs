@@ -7,7 +7,8 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
-use posture_mpc::riccati::{solve_care, solve_dare, RiccatiSettings};
+use posture_mpc::riccati::{solve_care, solve_dare, CareSolution, DareSolution, RiccatiSettings};
+use posture_mpc::MpcError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -44,6 +45,38 @@ struct Problem {
     q: Mat<f64>,
     r: Mat<f64>,
     n: Mat<f64>,
+}
+
+impl Problem {
+    /// [`solve_dare`] of this problem (`cross`: with `N`, else `N = 0`), default settings.
+    fn dare(&self, cross: bool) -> Result<DareSolution, MpcError> {
+        let n = cross.then(|| self.n.as_ref());
+        let (a, b, q, r) = (
+            self.a.as_ref(),
+            self.b.as_ref(),
+            self.q.as_ref(),
+            self.r.as_ref(),
+        );
+        solve_dare(a, b, q, r, n, &RiccatiSettings::default())
+    }
+
+    /// [`solve_care`] of this problem with `N`, default settings.
+    fn care(&self) -> Result<CareSolution, MpcError> {
+        let (a, b, q, r) = (
+            self.a.as_ref(),
+            self.b.as_ref(),
+            self.q.as_ref(),
+            self.r.as_ref(),
+        );
+        solve_care(
+            a,
+            b,
+            q,
+            r,
+            Some(self.n.as_ref()),
+            &RiccatiSettings::default(),
+        )
+    }
 }
 
 /// A random problem of the LQR's form: `Q = CᵀC`, `N = CᵀD`, `R = DᵀD + I`. `A` has
@@ -189,15 +222,7 @@ fn riccati_recursion(p: &Problem) -> Mat<f64> {
 
 fn check_dare(label: &str, p: &Problem) -> f64 {
     let n = p.a.nrows();
-    let s = solve_dare(
-        p.a.as_ref(),
-        p.b.as_ref(),
-        p.q.as_ref(),
-        p.r.as_ref(),
-        Some(p.n.as_ref()),
-        &RiccatiSettings::default(),
-    )
-    .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let s = p.dare(true).unwrap_or_else(|e| panic!("{label}: {e}"));
     let (res, kappa) = dare_residual(p, &s.x);
     let bound = RESIDUAL_FACTOR * n as f64 * f64::EPSILON * kappa;
     assert!(
@@ -260,15 +285,7 @@ fn dare_random_delay_augmented() {
 fn dare_agrees_with_riccati_recursion() {
     for (i, &n) in [2usize, 3, 4, 6, 10].iter().enumerate() {
         let p = random_problem(3000 + i as u64, n, 1.2);
-        let s = solve_dare(
-            p.a.as_ref(),
-            p.b.as_ref(),
-            p.q.as_ref(),
-            p.r.as_ref(),
-            Some(p.n.as_ref()),
-            &RiccatiSettings::default(),
-        )
-        .unwrap();
+        let s = p.dare(true).unwrap();
         let x = riccati_recursion(&p);
         let d = (&s.x - &x).norm_l2() / x.norm_l2();
         assert!(d < AGREE_TOL, "n={n}: SDA vs recursion {d:e}");
@@ -283,15 +300,7 @@ fn dare_zero_state_weight_unstable_plant() {
         let mut p = random_problem(4000 + i as u64, n, 1.4);
         p.q = Mat::zeros(n, n);
         p.n = Mat::zeros(n, p.b.ncols());
-        let s = solve_dare(
-            p.a.as_ref(),
-            p.b.as_ref(),
-            p.q.as_ref(),
-            p.r.as_ref(),
-            None,
-            &RiccatiSettings::default(),
-        )
-        .unwrap_or_else(|e| panic!("n={n}: {e}"));
+        let s = p.dare(false).unwrap_or_else(|e| panic!("n={n}: {e}"));
         assert!(s.spectral_radius() < 1.0);
         let (res, kappa) = dare_residual(&p, &s.x);
         assert!(
@@ -310,15 +319,7 @@ fn care_random_sizes_2_to_200() {
             for k in 0..n {
                 p.a[(k, k)] += shift;
             }
-            let s = solve_care(
-                p.a.as_ref(),
-                p.b.as_ref(),
-                p.q.as_ref(),
-                p.r.as_ref(),
-                Some(p.n.as_ref()),
-                &RiccatiSettings::default(),
-            )
-            .unwrap_or_else(|e| panic!("n={n}: {e}"));
+            let s = p.care().unwrap_or_else(|e| panic!("n={n}: {e}"));
             let (res, kappa) = care_residual(&p, &s.x);
             let ratio = res / (n as f64 * f64::EPSILON * kappa);
             worst = worst.max(ratio);

@@ -364,9 +364,55 @@ impl NqrSolver {
         check_state("x0", x0)?;
         let t0 = Instant::now();
         let report = self.run_newton(x0, start);
+        self.accept_newton(report, t0, |_| "nqr: cost of the Newton start".into())
+    }
+
+    /// Clarabel only (the second-order-cone form), for tests, benchmarks and comparisons.
+    pub fn solve_clarabel(&mut self, x0: &Vector4<f64>) -> Result<&NqrSolution> {
+        check_state("x0", x0)?;
+        let t0 = Instant::now();
+        self.sol.cost_trace.clear();
+        let rep = self.run_clarabel(x0)?;
+        Ok(self.accept_clarabel(NewtonReport::not_run(), false, rep, t0))
+    }
+
+    /// Newton from `start`, and Clarabel when Newton does not converge (if
+    /// `settings.fallback.enabled`); the status says which produced the solution. With the
+    /// fallback disabled a non-converged Newton iterate is returned with its outcome.
+    pub fn solve(&mut self, x0: &Vector4<f64>, start: Start) -> Result<&NqrSolution> {
+        check_state("x0", x0)?;
+        let t0 = Instant::now();
+        let report = self.run_newton(x0, start);
+        let newton_ok = report.outcome == NewtonOutcome::Converged;
+        if newton_ok || !self.settings.fallback.enabled {
+            return self.accept_newton(report, t0, |report| {
+                format!(
+                    "nqr: Newton ended {:?} with a non-finite cost and the fallback is off",
+                    report.outcome
+                )
+            });
+        }
+        let rep = self.run_clarabel(x0).map_err(|e| {
+            MpcError::SolverFailure(format!(
+                "nqr: Newton ended {:?} after {} iterations and the Clarabel fallback failed: {e}",
+                report.outcome, report.iterations
+            ))
+        })?;
+        self.sol.cost_trace.clear();
+        Ok(self.accept_clarabel(report, true, rep, t0))
+    }
+
+    /// The Newton iterate as the solution (the next warm start may use it), with its status;
+    /// an error naming `non_finite(&report)` (and no warm start) when its cost is not finite.
+    fn accept_newton(
+        &mut self,
+        report: NewtonReport,
+        t0: Instant,
+        non_finite: impl FnOnce(&NewtonReport) -> String,
+    ) -> Result<&NqrSolution> {
         if !self.sol.cost.is_finite() {
             self.has_solution = false;
-            return Err(MpcError::NonFinite("nqr: cost of the Newton start".into()));
+            return Err(MpcError::NonFinite(non_finite(&report)));
         }
         self.has_solution = true;
         self.sol.status = NqrStatus {
@@ -379,65 +425,25 @@ impl NqrSolver {
         Ok(&self.sol)
     }
 
-    /// Clarabel only (the second-order-cone form), for tests, benchmarks and comparisons.
-    pub fn solve_clarabel(&mut self, x0: &Vector4<f64>) -> Result<&NqrSolution> {
-        check_state("x0", x0)?;
-        let t0 = Instant::now();
-        self.sol.cost_trace.clear();
-        let rep = self.run_clarabel(x0)?;
+    /// The Clarabel solution (report `clarabel`) as the solution, with its status: `newton`
+    /// is the report of the Newton run before it, `fell_back` whether Clarabel ran because
+    /// Newton did not converge.
+    fn accept_clarabel(
+        &mut self,
+        newton: NewtonReport,
+        fell_back: bool,
+        clarabel: ClarabelReport,
+        t0: Instant,
+    ) -> &NqrSolution {
         self.has_solution = true;
         self.sol.status = NqrStatus {
             backend: Backend::Clarabel,
-            fell_back: false,
-            newton: NewtonReport::not_run(),
-            clarabel: Some(rep),
+            fell_back,
+            newton,
+            clarabel: Some(clarabel),
             time_s: t0.elapsed().as_secs_f64(),
         };
-        Ok(&self.sol)
-    }
-
-    /// Newton from `start`, and Clarabel when Newton does not converge (if
-    /// `settings.fallback.enabled`); the status says which produced the solution. With the
-    /// fallback disabled a non-converged Newton iterate is returned with its outcome.
-    pub fn solve(&mut self, x0: &Vector4<f64>, start: Start) -> Result<&NqrSolution> {
-        check_state("x0", x0)?;
-        let t0 = Instant::now();
-        let report = self.run_newton(x0, start);
-        let newton_ok = report.outcome == NewtonOutcome::Converged;
-        if newton_ok || !self.settings.fallback.enabled {
-            if !self.sol.cost.is_finite() {
-                self.has_solution = false;
-                return Err(MpcError::NonFinite(format!(
-                    "nqr: Newton ended {:?} with a non-finite cost and the fallback is off",
-                    report.outcome
-                )));
-            }
-            self.has_solution = true;
-            self.sol.status = NqrStatus {
-                backend: Backend::Newton,
-                fell_back: false,
-                newton: report,
-                clarabel: None,
-                time_s: t0.elapsed().as_secs_f64(),
-            };
-            return Ok(&self.sol);
-        }
-        let rep = self.run_clarabel(x0).map_err(|e| {
-            MpcError::SolverFailure(format!(
-                "nqr: Newton ended {:?} after {} iterations and the Clarabel fallback failed: {e}",
-                report.outcome, report.iterations
-            ))
-        })?;
-        self.has_solution = true;
-        self.sol.cost_trace.clear();
-        self.sol.status = NqrStatus {
-            backend: Backend::Clarabel,
-            fell_back: true,
-            newton: report,
-            clarabel: Some(rep),
-            time_s: t0.elapsed().as_secs_f64(),
-        };
-        Ok(&self.sol)
+        &self.sol
     }
 }
 

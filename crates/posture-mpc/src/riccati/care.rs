@@ -2,15 +2,15 @@
 //! (SDA-1), gain, residual and Kleinman's Newton steps.
 
 use faer::linalg::solvers::{DenseSolveCore, Solve};
-use faer::{Mat, MatRef};
+use faer::{c64, Mat, MatRef};
 
 use super::doubling::{no_convergence, sda};
-use super::equation::{solve_prepared, Candidate, Equation, Finish};
+use super::equation::{impl_candidate, solve_prepared, Equation};
 use super::lyapunov::lyapunov_cayley;
-use super::prepare::{prepare, Prepared};
+use super::prepare::{prepare, Data, Prepared};
 use super::settings::RiccatiSettings;
-use super::solution::CareSolution;
-use super::util::{eigenvalues, relative, symmetrize};
+use super::solution::{spectral_abscissa, CareSolution};
+use super::util::{relative, symmetrize};
 use crate::error::{MpcError, Result};
 
 /// Solves the continuous algebraic Riccati equation
@@ -30,7 +30,7 @@ pub fn solve_care(
     n: Option<MatRef<'_, f64>>,
     settings: &RiccatiSettings,
 ) -> Result<CareSolution> {
-    let p = prepare(a, b, q, r, n, settings)?;
+    let p = prepare(Data { a, b, q, r, n }, settings)?;
     solve_prepared::<Continuous>(&p, settings)
 }
 
@@ -91,22 +91,7 @@ fn care_sda(
     Err(last_err)
 }
 
-impl Candidate for CareSolution {
-    type Extra = f64;
-    fn x(&self) -> &Mat<f64> {
-        &self.x
-    }
-    fn residual(&self) -> f64 {
-        self.residual
-    }
-    fn iterations(&self) -> usize {
-        self.iterations
-    }
-    /// The Cayley shift.
-    fn extra(&self) -> f64 {
-        self.cayley_shift
-    }
-}
+impl_candidate!(CareSolution, f64, cayley_shift);
 
 impl Equation for Continuous {
     type Solution = CareSolution;
@@ -114,6 +99,7 @@ impl Equation for Continuous {
     const METHOD: &'static str = "CARE Cayley + structured doubling";
     const NEWTON: &'static str = "CARE Newton (Kleinman) refinement";
     const MEASURE: &'static str = "spectral abscissa";
+    const STABILITY_BOUND: f64 = 0.0;
 
     fn doubling(
         p: &Prepared,
@@ -143,35 +129,21 @@ impl Equation for Continuous {
         lyapunov_cayley(&acl, &res)
     }
 
-    fn finish(
-        p: &Prepared,
-        mut x: Mat<f64>,
-        iterations: usize,
-        gamma: f64,
-    ) -> Result<Finish<CareSolution>> {
-        symmetrize(&mut x);
-        let xb_n = &x * &p.b + &p.n;
+    /// `K = R⁻¹ Lᵀ` with `L = XB + N`.
+    fn gain(p: &Prepared, x: &Mat<f64>) -> Option<(Mat<f64>, Mat<f64>)> {
+        let xb_n = x * &p.b + &p.n;
         let k = p.r_llt.solve(xb_n.transpose());
-        let acl = &p.a - &p.b * &k;
-        let eigs = eigenvalues("A - BK", acl.as_ref())?;
-        let abscissa = eigs.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-        if !abscissa.is_finite() || abscissa >= 0.0 {
-            return Ok(Finish::NotStabilizing(abscissa));
-        }
-        let xa = &x * &p.a;
-        let lk = &xb_n * &k;
+        Some((k, xb_n))
+    }
+
+    fn stability_measure(eigenvalues: &[c64]) -> f64 {
+        spectral_abscissa(eigenvalues)
+    }
+
+    fn residual(p: &Prepared, x: &Mat<f64>, k: &Mat<f64>, xb_n: &Mat<f64>) -> f64 {
+        let xa = x * &p.a;
+        let lk = xb_n * k;
         let res = (xa.transpose() + &xa - &lk + &p.q).norm_l2();
-        let residual = relative(res, p.q.norm_l2() + 2.0 * xa.norm_l2() + lk.norm_l2());
-        if !residual.is_finite() {
-            return Ok(Finish::NotStabilizing(f64::NAN));
-        }
-        Ok(Finish::Done(CareSolution {
-            x,
-            k,
-            closed_loop_eigenvalues: eigs,
-            residual,
-            iterations,
-            cayley_shift: gamma,
-        }))
+        relative(res, p.q.norm_l2() + 2.0 * xa.norm_l2() + lk.norm_l2())
     }
 }

@@ -2,15 +2,15 @@
 //! doubling runs on the cross-term-free data directly.
 
 use faer::linalg::solvers::{Llt, Solve};
-use faer::{Mat, MatRef, Side};
+use faer::{c64, Mat, MatRef, Side};
 
 use super::doubling::{no_convergence, sda};
-use super::equation::{solve_prepared, Candidate, Equation, Finish};
+use super::equation::{impl_candidate, solve_prepared, Equation};
 use super::lyapunov::stein_smith;
-use super::prepare::{prepare, Prepared};
+use super::prepare::{prepare, Data, Prepared};
 use super::settings::RiccatiSettings;
 use super::solution::{spectral_radius, DareSolution};
-use super::util::{eigenvalues, relative, symmetrize};
+use super::util::{relative, symmetrize};
 use crate::error::Result;
 
 /// Solves the discrete algebraic Riccati equation
@@ -45,7 +45,7 @@ pub fn solve_dare(
     n: Option<MatRef<'_, f64>>,
     settings: &RiccatiSettings,
 ) -> Result<DareSolution> {
-    let p = prepare(a, b, q, r, n, settings)?;
+    let p = prepare(Data { a, b, q, r, n }, settings)?;
     solve_dare_prepared(&p, settings)
 }
 
@@ -77,19 +77,7 @@ fn transformed_gain_parts(p: &Prepared, x: &Mat<f64>) -> Option<(Mat<f64>, Mat<f
     Some((k, xa, bxa))
 }
 
-impl Candidate for DareSolution {
-    type Extra = ();
-    fn x(&self) -> &Mat<f64> {
-        &self.x
-    }
-    fn residual(&self) -> f64 {
-        self.residual
-    }
-    fn iterations(&self) -> usize {
-        self.iterations
-    }
-    fn extra(&self) {}
-}
+impl_candidate!(DareSolution, ());
 
 impl Equation for Discrete {
     type Solution = DareSolution;
@@ -97,6 +85,7 @@ impl Equation for Discrete {
     const METHOD: &'static str = "DARE structured doubling";
     const NEWTON: &'static str = "DARE Newton (Hewer) refinement";
     const MEASURE: &'static str = "spectral radius";
+    const STABILITY_BOUND: f64 = 1.0;
 
     fn doubling(
         p: &Prepared,
@@ -131,38 +120,23 @@ impl Equation for Discrete {
         stein_smith(&acl, &res)
     }
 
-    fn finish(
-        p: &Prepared,
-        mut x: Mat<f64>,
-        iterations: usize,
-        _: (),
-    ) -> Result<Finish<DareSolution>> {
-        symmetrize(&mut x);
-        let xb = &x * &p.b;
-        let Some(s_llt) = gain_llt(p, &xb) else {
-            return Ok(Finish::NotStabilizing(f64::NAN));
-        };
+    /// `K = S⁻¹ L` with `L = BᵀXA + Nᵀ`.
+    fn gain(p: &Prepared, x: &Mat<f64>) -> Option<(Mat<f64>, Mat<f64>)> {
+        let xb = x * &p.b;
+        let s_llt = gain_llt(p, &xb)?;
         let l = xb.transpose() * &p.a + p.n.transpose();
         let k = s_llt.solve(&l);
-        let acl = &p.a - &p.b * &k;
-        let eigs = eigenvalues("A - BK", acl.as_ref())?;
-        let rho = spectral_radius(&eigs);
-        if !rho.is_finite() || rho >= 1.0 {
-            return Ok(Finish::NotStabilizing(rho));
-        }
-        let axa = p.a.transpose() * (&x * &p.a);
-        let lk = l.transpose() * &k;
-        let res = (&axa - &lk + &p.q - &x).norm_l2();
-        let residual = relative(res, p.q.norm_l2() + axa.norm_l2() + lk.norm_l2());
-        if !residual.is_finite() {
-            return Ok(Finish::NotStabilizing(f64::NAN));
-        }
-        Ok(Finish::Done(DareSolution {
-            x,
-            k,
-            closed_loop_eigenvalues: eigs,
-            residual,
-            iterations,
-        }))
+        Some((k, l))
+    }
+
+    fn stability_measure(eigenvalues: &[c64]) -> f64 {
+        spectral_radius(eigenvalues)
+    }
+
+    fn residual(p: &Prepared, x: &Mat<f64>, k: &Mat<f64>, l: &Mat<f64>) -> f64 {
+        let axa = p.a.transpose() * (x * &p.a);
+        let lk = l.transpose() * k;
+        let res = (&axa - &lk + &p.q - x).norm_l2();
+        relative(res, p.q.norm_l2() + axa.norm_l2() + lk.norm_l2())
     }
 }

@@ -3,12 +3,12 @@
 //! test, written once over [`Equation`] (implemented by `dare::Discrete` and
 //! `care::Continuous`).
 
-use faer::Mat;
+use faer::{c64, Mat};
 
 use super::doubling::{converged, no_convergence, SdaFailure};
 use super::prepare::{diagnose_reason, regularization, Prepared};
 use super::settings::RiccatiSettings;
-use super::util::{add_diagonal, symmetrize};
+use super::util::{add_diagonal, eigenvalues, symmetrize};
 use crate::error::{MpcError, Result};
 
 /// Polishing stops once the relative residual is below `POLISH_TARGET_FACTOR · n · ε`
@@ -31,11 +31,62 @@ pub(super) enum Finish<T> {
 pub(super) trait Candidate {
     /// What a solution carries besides `X` into its refinements (the CARE's Cayley shift).
     type Extra: Copy;
+    /// The solution assembled by [`finish`].
+    fn new(
+        x: Mat<f64>,
+        k: Mat<f64>,
+        closed_loop_eigenvalues: Vec<c64>,
+        residual: f64,
+        iterations: usize,
+        extra: Self::Extra,
+    ) -> Self;
     fn x(&self) -> &Mat<f64>;
     fn residual(&self) -> f64;
     fn iterations(&self) -> usize;
     fn extra(&self) -> Self::Extra;
 }
+
+/// Implements [`Candidate`] for a solution type with the fields `x`, `k`,
+/// `closed_loop_eigenvalues`, `residual` and `iterations`, and the field holding
+/// [`Candidate::Extra`] when there is one (`impl_candidate!(DareSolution, ())`,
+/// `impl_candidate!(CareSolution, f64, cayley_shift)`).
+macro_rules! impl_candidate {
+    ($solution:ty, $extra:ty $(, $field:ident)?) => {
+        impl $crate::riccati::equation::Candidate for $solution {
+            type Extra = $extra;
+            fn new(
+                x: faer::Mat<f64>,
+                k: faer::Mat<f64>,
+                closed_loop_eigenvalues: Vec<faer::c64>,
+                residual: f64,
+                iterations: usize,
+                #[allow(unused_variables)] extra: $extra,
+            ) -> Self {
+                Self {
+                    x,
+                    k,
+                    closed_loop_eigenvalues,
+                    residual,
+                    iterations,
+                    $($field: extra,)?
+                }
+            }
+            fn x(&self) -> &faer::Mat<f64> {
+                &self.x
+            }
+            fn residual(&self) -> f64 {
+                self.residual
+            }
+            fn iterations(&self) -> usize {
+                self.iterations
+            }
+            fn extra(&self) -> $extra {
+                $(self.$field)?
+            }
+        }
+    };
+}
+pub(super) use impl_candidate;
 
 /// One algebraic Riccati equation (discrete or continuous) on the prepared problem.
 pub(super) trait Equation {
@@ -48,6 +99,10 @@ pub(super) trait Equation {
     const NEWTON: &'static str;
     /// What [`Finish::NotStabilizing`] reports ("spectral radius", "spectral abscissa").
     const MEASURE: &'static str;
+    /// What [`finish`] calls stable: the closed loop is accepted when the measure of
+    /// [`Equation::stability_measure`] is finite and below this (1 for the spectral radius,
+    /// 0 for the spectral abscissa).
+    const STABILITY_BOUND: f64;
 
     /// The doubling iteration for state weight `h0` (`Q̃` or the regularized `Q̃ + δI`):
     /// `(X, iterations, extra)`.
@@ -68,14 +123,44 @@ pub(super) trait Equation {
     /// equation with the residual `Res(X)` as right-hand side).
     fn correction(p: &Prepared, x: &Mat<f64>) -> Option<Mat<f64>>;
 
-    /// Gain, closed loop, stability check and residual of a candidate `X` of the original
-    /// equation.
-    fn finish(
-        p: &Prepared,
-        x: Mat<f64>,
-        iterations: usize,
-        extra: <Self::Solution as Candidate>::Extra,
-    ) -> Result<Finish<Self::Solution>>;
+    /// Gain `K` of the original equation for a symmetric `X`, with the factor `L` of the
+    /// residual's `LᵀK` (DARE: `L = BᵀXA + Nᵀ`) or `LK` (CARE: `L = XB + N`); `None` when
+    /// the matrix the gain inverts is not positive definite.
+    fn gain(p: &Prepared, x: &Mat<f64>) -> Option<(Mat<f64>, Mat<f64>)>;
+
+    /// The spectral radius (DARE) or abscissa (CARE) of the closed-loop eigenvalues.
+    fn stability_measure(eigenvalues: &[c64]) -> f64;
+
+    /// Relative residual (see the module documentation) of `X` with the gain and `L` of
+    /// [`Equation::gain`].
+    fn residual(p: &Prepared, x: &Mat<f64>, k: &Mat<f64>, l: &Mat<f64>) -> f64;
+}
+
+/// Gain, closed loop, stability check and residual of a candidate `X` of the original
+/// equation.
+fn finish<E: Equation>(
+    p: &Prepared,
+    mut x: Mat<f64>,
+    iterations: usize,
+    extra: <E::Solution as Candidate>::Extra,
+) -> Result<Finish<E::Solution>> {
+    symmetrize(&mut x);
+    let Some((k, l)) = E::gain(p, &x) else {
+        return Ok(Finish::NotStabilizing(f64::NAN));
+    };
+    let acl = &p.a - &p.b * &k;
+    let eigs = eigenvalues("A - BK", acl.as_ref())?;
+    let measure = E::stability_measure(&eigs);
+    if !measure.is_finite() || measure >= E::STABILITY_BOUND {
+        return Ok(Finish::NotStabilizing(measure));
+    }
+    let residual = E::residual(p, &x, &k, &l);
+    if !residual.is_finite() {
+        return Ok(Finish::NotStabilizing(f64::NAN));
+    }
+    Ok(Finish::Done(E::Solution::new(
+        x, k, eigs, residual, iterations, extra,
+    )))
 }
 
 /// Solves the prepared equation: doubling; if its limit does not stabilize, PBH diagnosis,
@@ -87,7 +172,7 @@ pub(super) fn solve_prepared<E: Equation>(
     settings: &RiccatiSettings,
 ) -> Result<E::Solution> {
     let fallback = match E::doubling(p, &p.q_t, false, settings) {
-        Ok((x, it, extra)) => match E::finish(p, x, it, extra)? {
+        Ok((x, it, extra)) => match finish::<E>(p, x, it, extra)? {
             Finish::Done(sol) => return polish_and_accept::<E>(p, sol, E::METHOD, settings),
             Finish::NotStabilizing(v) => MpcError::SolverFailure(format!(
                 "{} converged to a non-stabilizing solution ({} of A - BK = {v:.6}) and the \
@@ -106,7 +191,7 @@ pub(super) fn solve_prepared<E: Equation>(
     let (x_reg, it_reg, extra) = E::doubling(p, &h0, true, settings)?;
     let k0 = E::transformed_gain(p, &x_reg).ok_or_else(|| singular_gain::<E>())?;
     match newton_refine::<E>(p, k0, settings) {
-        Ok((x, it_newton)) => match E::finish(p, x, it_reg + it_newton, extra)? {
+        Ok((x, it_newton)) => match finish::<E>(p, x, it_reg + it_newton, extra)? {
             Finish::Done(sol) => polish_and_accept::<E>(p, sol, E::NEWTON, settings),
             Finish::NotStabilizing(_) => Err(fallback),
         },
@@ -202,7 +287,7 @@ fn polish<E: Equation>(p: &Prepared, mut sol: E::Solution) -> Result<E::Solution
         let Some(x) = newton_correction::<E>(p, sol.x()) else {
             break;
         };
-        match E::finish(p, x, sol.iterations() + 1, sol.extra())? {
+        match finish::<E>(p, x, sol.iterations() + 1, sol.extra())? {
             Finish::Done(s) if s.residual() < sol.residual() => sol = s,
             _ => break,
         }

@@ -9,7 +9,7 @@ use nalgebra::SMatrix;
 
 use super::dare::solve_dare_prepared;
 use super::doubling::{doubling, DoublingStep};
-use super::prepare::{prepare, Prepared};
+use super::prepare::{prepare, Data, Prepared};
 use super::settings::RiccatiSettings;
 use super::solution::{spectral_radius, DareSolutionFixed};
 use super::util::{eigenvalues, relative};
@@ -151,14 +151,14 @@ pub fn solve_dare_fixed<const N: usize, const M: usize>(
 ) -> Result<DareSolutionFixed<N, M>> {
     let (af, bf, qf, rf) = (to_faer(a), to_faer(b), to_faer(q), to_faer(r));
     let nf = n.map(to_faer);
-    let p = prepare(
-        af.as_ref(),
-        bf.as_ref(),
-        qf.as_ref(),
-        rf.as_ref(),
-        nf.as_ref().map(|m| m.as_ref()),
-        settings,
-    )?;
+    let data = Data {
+        a: af.as_ref(),
+        b: bf.as_ref(),
+        q: qf.as_ref(),
+        r: rf.as_ref(),
+        n: nf.as_ref().map(|m| m.as_ref()),
+    };
+    let p = prepare(data, settings)?;
     let general = |p: &Prepared| -> Result<DareSolutionFixed<N, M>> {
         let s = solve_dare_prepared(p, settings)?;
         Ok(DareSolutionFixed {

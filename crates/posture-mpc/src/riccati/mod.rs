@@ -106,6 +106,7 @@ pub use dare::solve_dare;
 pub use fixed::solve_dare_fixed;
 pub use settings::RiccatiSettings;
 pub use solution::{spectral_radius, CareSolution, DareSolution, DareSolutionFixed};
+pub(crate) use util::check_shape;
 
 /// Inputs are accepted as symmetric when `‖M − Mᵀ‖_F ≤ SYMMETRY_TOL · ‖M‖_F`. Weights built
 /// as products such as `q cᵀc` are symmetric up to a few ulps; `1e-10` admits accumulated

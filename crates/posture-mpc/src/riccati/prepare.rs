@@ -24,14 +24,19 @@ pub(super) struct Prepared {
     pub(super) q_t: Mat<f64>,
 }
 
-pub(super) fn prepare(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    n: Option<MatRef<'_, f64>>,
-    settings: &RiccatiSettings,
-) -> Result<Prepared> {
+/// The data of a Riccati equation as the caller gives them: `A`, `B`, `Q`, `R` and the cross
+/// weight `N` (`None` means `N = 0`).
+pub(super) struct Data<'a> {
+    pub(super) a: MatRef<'a, f64>,
+    pub(super) b: MatRef<'a, f64>,
+    pub(super) q: MatRef<'a, f64>,
+    pub(super) r: MatRef<'a, f64>,
+    pub(super) n: Option<MatRef<'a, f64>>,
+}
+
+/// Validates `data` and `settings` and removes the cross term.
+pub(super) fn prepare(data: Data<'_>, settings: &RiccatiSettings) -> Result<Prepared> {
+    let Data { a, b, q, r, n } = data;
     settings.validate()?;
     let nx = a.nrows();
     if nx == 0 {

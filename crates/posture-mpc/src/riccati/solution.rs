@@ -45,10 +45,7 @@ pub struct CareSolution {
 impl CareSolution {
     /// Spectral abscissa `max Re λ(A − BK)` (< 0).
     pub fn spectral_abscissa(&self) -> f64 {
-        self.closed_loop_eigenvalues
-            .iter()
-            .map(|l| l.re)
-            .fold(f64::NEG_INFINITY, f64::max)
+        spectral_abscissa(&self.closed_loop_eigenvalues)
     }
 }
 
@@ -77,4 +74,12 @@ impl<const N: usize, const M: usize> DareSolutionFixed<N, M> {
 /// `max |λ|` over a list of eigenvalues (0 for an empty list).
 pub fn spectral_radius(eigenvalues: &[c64]) -> f64 {
     eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max)
+}
+
+/// `max Re λ` over a list of eigenvalues (`−∞` for an empty list).
+pub(crate) fn spectral_abscissa(eigenvalues: &[c64]) -> f64 {
+    eigenvalues
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }

@@ -3,7 +3,7 @@
 use super::fixed::to_faer;
 use super::*;
 use crate::error::MpcError;
-use faer::Mat;
+use faer::{Mat, MatRef};
 use nalgebra::{Matrix2, Matrix4, Matrix4x2};
 
 /// Closed-form comparisons: the solvers converge to rounding level on these
@@ -12,6 +12,52 @@ const CLOSED_FORM_TOL: f64 = 1e-12;
 
 fn m1(v: f64) -> Mat<f64> {
     Mat::from_fn(1, 1, |_, _| v)
+}
+
+/// The signature of [`solve_dare`] and [`solve_care`].
+type Solver<S> = fn(
+    MatRef<'_, f64>,
+    MatRef<'_, f64>,
+    MatRef<'_, f64>,
+    MatRef<'_, f64>,
+    Option<MatRef<'_, f64>>,
+    &RiccatiSettings,
+) -> Result<S, MpcError>;
+
+/// `solve` on owned matrices.
+fn owned<S>(
+    solve: Solver<S>,
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    q: &Mat<f64>,
+    r: &Mat<f64>,
+    n: Option<&Mat<f64>>,
+    settings: &RiccatiSettings,
+) -> Result<S, MpcError> {
+    let n = n.map(|n| n.as_ref());
+    solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), n, settings)
+}
+
+/// `solve` of the scalar problem `(a, b, q, r, n)` with the default settings.
+fn scalar<S>(
+    solve: Solver<S>,
+    a: f64,
+    b: f64,
+    q: f64,
+    r: f64,
+    n: Option<f64>,
+) -> Result<S, MpcError> {
+    let n = n.map(m1);
+    let set = RiccatiSettings::default();
+    owned(solve, &m1(a), &m1(b), &m1(q), &m1(r), n.as_ref(), &set)
+}
+
+/// The parameter an [`MpcError::InvalidParameter`] names (`None` for any other error).
+fn invalid_name(e: &MpcError) -> Option<&str> {
+    match e {
+        MpcError::InvalidParameter { name, .. } => Some(name),
+        _ => None,
+    }
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -34,15 +80,7 @@ fn scalar_dare_root(a: f64, b: f64, q: f64, r: f64) -> f64 {
 fn care_scalar_integrator_closed_form() {
     // ẋ = u, cost q x² + r u²: X = √(qr), K = √(q/r).
     for &(q, r) in &[(1.0, 1.0), (10.0, 1.0), (0.01, 3.0), (1e3, 1e-2)] {
-        let s = solve_care(
-            m1(0.0).as_ref(),
-            m1(1.0).as_ref(),
-            m1(q).as_ref(),
-            m1(r).as_ref(),
-            None,
-            &RiccatiSettings::default(),
-        )
-        .unwrap();
+        let s = scalar(solve_care, 0.0, 1.0, q, r, None).unwrap();
         let x = (q * r).sqrt();
         assert!(
             rel(s.x[(0, 0)], x) < CLOSED_FORM_TOL,
@@ -61,15 +99,7 @@ fn care_scalar_unstable_with_cross_term_closed_form() {
     // ẋ = a x + b u, cost q x² + 2 n x u + r u²: with ã = a − b n / r, q̃ = q − n² / r,
     // X = r (ã + √(ã² + b² q̃ / r)) / b², K = (b X + n) / r.
     let (a, b, q, r, n) = (2.0, 0.5, 3.0, 0.7, 0.4);
-    let s = solve_care(
-        m1(a).as_ref(),
-        m1(b).as_ref(),
-        m1(q).as_ref(),
-        m1(r).as_ref(),
-        Some(m1(n).as_ref()),
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let s = scalar(solve_care, a, b, q, r, Some(n)).unwrap();
     let at = a - b * n / r;
     let qt = q - n * n / r;
     let x = r * (at + (at * at + b * b * qt / r).sqrt()) / (b * b);
@@ -88,11 +118,12 @@ fn dare_zero_a_gives_q_and_zero_gain() {
     let b = Mat::from_fn(3, 2, |i, j| (i + 2 * j) as f64 - 1.5);
     let q = Mat::from_fn(3, 3, |i, j| if i == j { 2.0 + i as f64 } else { 0.5 });
     let r = Mat::from_fn(2, 2, |i, j| if i == j { 1.0 } else { 0.25 });
-    let s = solve_dare(
-        a.as_ref(),
-        b.as_ref(),
-        q.as_ref(),
-        r.as_ref(),
+    let s = owned(
+        solve_dare,
+        &a,
+        &b,
+        &q,
+        &r,
         None,
         &RiccatiSettings::default(),
     )
@@ -111,15 +142,7 @@ fn dare_scalar_unstable_closed_form() {
         (0.5, 1.0, 1.0, 1.0),
         (3.0, 2.0, 1e-6, 5.0),
     ] {
-        let s = solve_dare(
-            m1(a).as_ref(),
-            m1(b).as_ref(),
-            m1(q).as_ref(),
-            m1(r).as_ref(),
-            None,
-            &RiccatiSettings::default(),
-        )
-        .unwrap();
+        let s = scalar(solve_dare, a, b, q, r, None).unwrap();
         let x = scalar_dare_root(a, b, q, r);
         let k = a * b * x / (r + b * b * x);
         assert!(
@@ -136,15 +159,7 @@ fn dare_scalar_unstable_closed_form() {
 #[test]
 fn dare_scalar_with_cross_term_closed_form() {
     let (a, b, q, r, n) = (1.3, 0.8, 2.0, 0.5, 0.6);
-    let s = solve_dare(
-        m1(a).as_ref(),
-        m1(b).as_ref(),
-        m1(q).as_ref(),
-        m1(r).as_ref(),
-        Some(m1(n).as_ref()),
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let s = scalar(solve_dare, a, b, q, r, Some(n)).unwrap();
     let x = scalar_dare_root(a - b * n / r, b, q - n * n / r, r);
     let k = (b * x * a + n) / (r + b * b * x);
     assert!(
@@ -159,15 +174,7 @@ fn dare_scalar_with_cross_term_closed_form() {
 fn unobservable_unstable_mode_is_stabilized_at_no_cost() {
     // a = 2, q = 0: not detectable in the textbook sense, but the stabilizing solution
     // exists: X = a² − 1 (b = r = 1), closed loop 1/a.
-    let s = solve_dare(
-        m1(2.0).as_ref(),
-        m1(1.0).as_ref(),
-        m1(0.0).as_ref(),
-        m1(1.0).as_ref(),
-        None,
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let s = scalar(solve_dare, 2.0, 1.0, 0.0, 1.0, None).unwrap();
     assert!(rel(s.x[(0, 0)], 3.0) < CLOSED_FORM_TOL);
     assert!(rel(s.closed_loop_eigenvalues[0].re, 0.5) < CLOSED_FORM_TOL);
 }
@@ -177,15 +184,7 @@ fn care_zero_state_weight_unstable_closed_form() {
     // ẋ = a x + b u with q = 0: the doubling limit X = 0 does not stabilize; the
     // regularized restart + Newton–Kleinman path gives X = 2 a r / b², closed loop −a.
     let (a, b, r) = (1.5, 2.0, 0.5);
-    let s = solve_care(
-        m1(a).as_ref(),
-        m1(b).as_ref(),
-        m1(0.0).as_ref(),
-        m1(r).as_ref(),
-        None,
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let s = scalar(solve_care, a, b, 0.0, r, None).unwrap();
     assert!(
         rel(s.x[(0, 0)], 2.0 * a * r / (b * b)) < CLOSED_FORM_TOL,
         "{}",
@@ -210,12 +209,13 @@ fn fixed_size_agrees_with_faer() {
     let r = d.transpose() * d * 10.0 + Matrix2::identity();
     let set = RiccatiSettings::default();
     let fixed = solve_dare_fixed(&a, &b, &q, &r, Some(&n), &set).unwrap();
-    let dense = solve_dare(
-        to_faer(&a).as_ref(),
-        to_faer(&b).as_ref(),
-        to_faer(&q).as_ref(),
-        to_faer(&r).as_ref(),
-        Some(to_faer(&n).as_ref()),
+    let dense = owned(
+        solve_dare,
+        &to_faer(&a),
+        &to_faer(&b),
+        &to_faer(&q),
+        &to_faer(&r),
+        Some(&to_faer(&n)),
         &set,
     )
     .unwrap();
@@ -241,15 +241,7 @@ fn not_stabilizable_is_named() {
     let b = Mat::from_fn(2, 1, |i, _| i as f64);
     let q = Mat::<f64>::identity(2, 2);
     let r = m1(1.0);
-    let e = solve_dare(
-        a.as_ref(),
-        b.as_ref(),
-        q.as_ref(),
-        r.as_ref(),
-        None,
-        &Default::default(),
-    )
-    .unwrap_err();
+    let e = owned(solve_dare, &a, &b, &q, &r, None, &Default::default()).unwrap_err();
     assert!(matches!(e, MpcError::NotStabilizable(_)), "{e}");
     let fixed = solve_dare_fixed(
         &nalgebra::Matrix2::new(2.0, 0.0, 0.0, 0.5),
@@ -262,11 +254,12 @@ fn not_stabilizable_is_named() {
     .unwrap_err();
     assert!(matches!(fixed, MpcError::NotStabilizable(_)), "{fixed}");
     // Continuous: a = 1 (unstable), b = 0.
-    let e = solve_care(
-        Mat::from_fn(2, 2, |i, j| if i == j { 1.0 - 2.0 * i as f64 } else { 0.0 }).as_ref(),
-        Mat::from_fn(2, 1, |i, _| i as f64).as_ref(),
-        q.as_ref(),
-        r.as_ref(),
+    let e = owned(
+        solve_care,
+        &Mat::from_fn(2, 2, |i, j| if i == j { 1.0 - 2.0 * i as f64 } else { 0.0 }),
+        &Mat::from_fn(2, 1, |i, _| i as f64),
+        &q,
+        &r,
         None,
         &Default::default(),
     )
@@ -277,15 +270,7 @@ fn not_stabilizable_is_named() {
 #[test]
 fn unobservable_boundary_mode_is_not_detectable() {
     // Discrete: a = 1 on the unit circle, q = 0: no stabilizing solution.
-    let e = solve_dare(
-        m1(1.0).as_ref(),
-        m1(1.0).as_ref(),
-        m1(0.0).as_ref(),
-        m1(1.0).as_ref(),
-        None,
-        &Default::default(),
-    )
-    .unwrap_err();
+    let e = scalar(solve_dare, 1.0, 1.0, 0.0, 1.0, None).unwrap_err();
     assert!(matches!(e, MpcError::NotDetectable(_)), "{e}");
     // Continuous: an undamped oscillator (eigenvalues ±i) with Q = 0.
     let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
@@ -294,11 +279,12 @@ fn unobservable_boundary_mode_is_not_detectable() {
         _ => 0.0,
     });
     let b = Mat::from_fn(2, 1, |i, _| i as f64);
-    let e = solve_care(
-        a.as_ref(),
-        b.as_ref(),
-        Mat::<f64>::zeros(2, 2).as_ref(),
-        m1(1.0).as_ref(),
+    let e = owned(
+        solve_care,
+        &a,
+        &b,
+        &Mat::<f64>::zeros(2, 2),
+        &m1(1.0),
         None,
         &Default::default(),
     )
@@ -311,57 +297,18 @@ fn bad_input_gives_named_errors() {
     let set = RiccatiSettings::default();
     let one = m1(1.0);
     // R not positive definite.
-    let e = solve_dare(
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        m1(-1.0).as_ref(),
-        None,
-        &set,
-    )
-    .unwrap_err();
+    let e = owned(solve_dare, &one, &one, &one, &m1(-1.0), None, &set).unwrap_err();
     assert!(matches!(e, MpcError::Singular(_)), "{e}");
-    let e = solve_care(
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        m1(0.0).as_ref(),
-        None,
-        &set,
-    )
-    .unwrap_err();
+    let e = owned(solve_care, &one, &one, &one, &m1(0.0), None, &set).unwrap_err();
     assert!(matches!(e, MpcError::Singular(_)), "{e}");
     // Non-finite.
-    let e = solve_dare(
-        m1(f64::NAN).as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        None,
-        &set,
-    )
-    .unwrap_err();
+    let e = owned(solve_dare, &m1(f64::NAN), &one, &one, &one, None, &set).unwrap_err();
     assert_eq!(e, MpcError::NonFinite("A".into()));
-    let e = solve_care(
-        one.as_ref(),
-        one.as_ref(),
-        m1(f64::INFINITY).as_ref(),
-        one.as_ref(),
-        None,
-        &set,
-    )
-    .unwrap_err();
+    let e = owned(solve_care, &one, &one, &m1(f64::INFINITY), &one, None, &set).unwrap_err();
     assert_eq!(e, MpcError::NonFinite("Q".into()));
     // Dimensions.
-    let e = solve_dare(
-        Mat::<f64>::identity(2, 2).as_ref(),
-        Mat::<f64>::zeros(3, 1).as_ref(),
-        Mat::<f64>::identity(2, 2).as_ref(),
-        one.as_ref(),
-        None,
-        &set,
-    )
-    .unwrap_err();
+    let eye = Mat::<f64>::identity(2, 2);
+    let e = owned(solve_dare, &eye, &Mat::zeros(3, 1), &eye, &one, None, &set).unwrap_err();
     assert!(
         matches!(e, MpcError::DimensionMismatch { ref what, .. } if what == "B"),
         "{e}"
@@ -372,67 +319,29 @@ fn bad_input_gives_named_errors() {
         2,
         |i, j| if i < j { 1.0 } else { 0.0 } + (i == j) as u8 as f64,
     );
-    let e = solve_dare(
-        Mat::<f64>::identity(2, 2).as_ref(),
-        Mat::<f64>::identity(2, 2).as_ref(),
-        qa.as_ref(),
-        Mat::<f64>::identity(2, 2).as_ref(),
-        None,
-        &set,
-    )
-    .unwrap_err();
-    assert!(
-        matches!(e, MpcError::InvalidParameter { ref name, .. } if name == "Q"),
-        "{e}"
-    );
+    let e = owned(solve_dare, &eye, &eye, &qa, &eye, None, &set).unwrap_err();
+    assert_eq!(invalid_name(&e), Some("Q"), "{e}");
     // Indefinite joint weight: q = 1, r = 1, n = 2 gives q - n²/r = -3.
-    let e = solve_dare(
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        Some(m1(2.0).as_ref()),
-        &set,
-    )
-    .unwrap_err();
-    assert!(
-        matches!(e, MpcError::InvalidParameter { ref name, .. } if name == "Q - N R^-1 N'"),
-        "{e}"
-    );
+    let e = owned(solve_dare, &one, &one, &one, &one, Some(&m1(2.0)), &set).unwrap_err();
+    assert_eq!(invalid_name(&e), Some("Q - N R^-1 N'"), "{e}");
     // Bad settings.
-    let e = solve_dare(
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        None,
-        &set.with_tol(-1.0),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(e, MpcError::InvalidParameter { ref name, .. } if name == "riccati tol"),
-        "{e}"
-    );
-    let e = solve_dare(
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        one.as_ref(),
-        None,
-        &set.with_max_iter(0),
-    )
-    .unwrap_err();
+    let bad_settings =
+        |set: &RiccatiSettings| owned(solve_dare, &one, &one, &one, &one, None, set).unwrap_err();
+    let e = bad_settings(&set.with_tol(-1.0));
+    assert_eq!(invalid_name(&e), Some("riccati tol"), "{e}");
+    let e = bad_settings(&set.with_max_iter(0));
     assert!(matches!(e, MpcError::InvalidParameter { .. }), "{e}");
 }
 
 #[test]
 fn iteration_cap_is_no_convergence() {
     // ρ(closed loop) ≈ 0.9995 needs ~14 doubling steps; 3 are not enough.
-    let e = solve_dare(
-        m1(1.0005).as_ref(),
-        m1(1.0).as_ref(),
-        m1(1e-6).as_ref(),
-        m1(1.0).as_ref(),
+    let e = owned(
+        solve_dare,
+        &m1(1.0005),
+        &m1(1.0),
+        &m1(1e-6),
+        &m1(1.0),
         None,
         &RiccatiSettings::default().with_max_iter(3),
     )

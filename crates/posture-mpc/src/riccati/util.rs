@@ -13,7 +13,8 @@ pub(super) fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) ->
     }
 }
 
-pub(super) fn check_shape(what: &str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
+/// A `DimensionMismatch` naming `what` unless `m` is `rows × cols`.
+pub(crate) fn check_shape(what: &str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
     if m.nrows() != rows || m.ncols() != cols {
         return Err(MpcError::DimensionMismatch {
             what: what.to_string(),

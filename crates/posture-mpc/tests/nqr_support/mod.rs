@@ -3,23 +3,15 @@
 //! reduced gradient by an adjoint pass, and seeded predicted states.
 #![allow(dead_code)]
 
+#[path = "../common/mod.rs"]
+mod common;
+
+pub use common::model;
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector2, Vector4};
-use posture_model::{Body, DelaySteps, DiscreteModel, LinearModel, Units};
-use posture_mpc::nqr::{NqrSettings, NqrSolver, NqrWeights};
+use posture_model::{DelaySteps, DiscreteModel};
+use posture_mpc::nqr::{NqrSettings, NqrSolution, NqrSolver, NqrWeights};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-/// The default body (li2012), dimensionless, discretized at `dt_s` seconds.
-pub fn model(dt_s: f64) -> DiscreteModel {
-    let body = Body::li2012();
-    let units = Units::of(&body);
-    LinearModel::linearize(&body)
-        .unwrap()
-        .nondimensional(&units)
-        .unwrap()
-        .discretize(units.time_to_nd(dt_s))
-        .unwrap()
-}
 
 /// Gains `K_0 .. K_{N-1}` (`u_j = -K_j x_j`) of the finite-horizon LQR with stage cost
 /// `q (c x + d u)² + r1 u1² + r2 u2²` and terminal cost `q (c x_N)²`, by the textbook
@@ -117,19 +109,7 @@ pub fn reduced_gradient(
     x: &[Vector4<f64>],
     u: &[Vector2<f64>],
 ) -> Vec<Vector2<f64>> {
-    let n = u.len();
-    let pf = w.p as f64;
-    let h = |c: f64| w.q * pf * c.powi(w.p as i32 - 1);
-    let mut lam: Vector4<f64> = m.c.transpose() * h(cop(m, &x[n], &Vector2::zeros()));
-    let mut g = vec![Vector2::zeros(); n];
-    for j in (0..n).rev() {
-        let hj = h(cop(m, &x[j], &u[j]));
-        g[j] = m.d.transpose() * hj
-            + Vector2::new(2.0 * w.r1 * u[j][0], 2.0 * w.r2 * u[j][1])
-            + m.b.transpose() * lam;
-        lam = m.c.transpose() * hj + m.a.transpose() * lam;
-    }
-    g
+    adjoint_gradient(m, w, None, x, u)
 }
 
 /// Reduced gradient after eliminating `x`, in the pre-stabilized parametrization
@@ -147,17 +127,33 @@ pub fn reduced_gradient_prestabilized(
     x: &[Vector4<f64>],
     u: &[Vector2<f64>],
 ) -> Vec<Vector2<f64>> {
+    adjoint_gradient(m, w, Some(k), x, u)
+}
+
+/// The adjoint pass of [`reduced_gradient`] (`k = None`) and of
+/// [`reduced_gradient_prestabilized`] (`k = Some(K)`, the costate then also subtracts
+/// `Kᵀ g_j`).
+fn adjoint_gradient(
+    m: &DiscreteModel,
+    w: &NqrWeights,
+    k: Option<&Matrix2x4<f64>>,
+    x: &[Vector4<f64>],
+    u: &[Vector2<f64>],
+) -> Vec<Vector2<f64>> {
     let n = u.len();
     let pf = w.p as f64;
     let h = |c: f64| w.q * pf * c.powi(w.p as i32 - 1);
-    let mut mu: Vector4<f64> = m.c.transpose() * h(cop(m, &x[n], &Vector2::zeros()));
+    let mut lam: Vector4<f64> = m.c.transpose() * h(cop(m, &x[n], &Vector2::zeros()));
     let mut g = vec![Vector2::zeros(); n];
     for j in (0..n).rev() {
         let hj = h(cop(m, &x[j], &u[j]));
         g[j] = m.d.transpose() * hj
             + Vector2::new(2.0 * w.r1 * u[j][0], 2.0 * w.r2 * u[j][1])
-            + m.b.transpose() * mu;
-        mu = m.c.transpose() * hj + m.a.transpose() * mu - k.transpose() * g[j];
+            + m.b.transpose() * lam;
+        lam = match k {
+            None => m.c.transpose() * hj + m.a.transpose() * lam,
+            Some(k) => m.c.transpose() * hj + m.a.transpose() * lam - k.transpose() * g[j],
+        };
     }
     g
 }
@@ -216,4 +212,13 @@ pub fn max_diff(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> f64 {
         .zip(b)
         .map(|(x, y)| (x - y).amax())
         .fold(0.0, f64::max)
+}
+
+/// How far the plan `a` is from the reference plan `b`: the largest command difference
+/// relative to the largest reference command, and the cost difference relative to the
+/// reference cost.
+pub fn plan_difference(a: &NqrSolution, b: &NqrSolution) -> (f64, f64) {
+    let du = max_diff(&a.commands, &b.commands) / max_abs(&b.commands);
+    let dc = (a.cost - b.cost).abs() / b.cost;
+    (du, dc)
 }
