@@ -1,28 +1,15 @@
 //! The shared BDS recordings grouped by subject (`load_bds_subjects`): the two subjects of the
 //! subset with their three eyes-open, firm-surface trials, and the errors on a damaged table.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use posture_io::forceplate::{load_bds_subjects, read_bds, ForcePlateError, BDS_INFO_FILE};
 
-/// The data directory: `POSTURE_BDS_DIR`, or `shared/data/bds` beside or above the repository.
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join(BDS_INFO_FILE).is_file())
-}
-
 #[test]
 fn eyes_open_firm_gives_subjects_1_and_12_with_three_trials_each() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     let subjects = load_bds_subjects(&dir, "Open", "Firm").unwrap();
@@ -59,8 +46,7 @@ fn eyes_open_firm_gives_subjects_1_and_12_with_three_trials_each() {
 
 #[test]
 fn other_conditions_and_case_insensitive_names() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     let subjects = load_bds_subjects(&dir, "closed", "FOAM").unwrap();
@@ -82,7 +68,7 @@ fn bad_condition_names_are_rejected_with_the_valid_values() {
 /// A temporary directory holding a subject table `table` and, for every trial it names,
 /// a copy of a real BDS trial.
 fn fixture(name: &str, table: &str) -> Option<PathBuf> {
-    let src = bds_dir()?;
+    let src = common::bds_dir()?;
     let dir = std::env::temp_dir().join(format!(
         "posture-bds-subjects-{name}-{}",
         std::process::id()

@@ -2,6 +2,8 @@
 //! (`scripts/make_c3d_fixtures.py`, ezc3d): the same metrics as the BDS source, type 2 and a
 //! type 4 plate with a calibration matrix, plate selection, and bad files.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use posture_io::forceplate::{
@@ -26,19 +28,6 @@ fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/c3d")
         .join(name)
-}
-
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join("BDS00001.txt").is_file())
 }
 
 /// The first `n` samples of a BDS trial.
@@ -109,8 +98,7 @@ fn assert_same(c3d: &CopRecording, bds: &CopRecording, what: &str) {
 
 #[test]
 fn type2_plate_gives_the_bds_metrics() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     let c3d = read_c3d(&fixture("bds00001_type2.c3d"), 1).unwrap();
@@ -120,8 +108,7 @@ fn type2_plate_gives_the_bds_metrics() {
 
 #[test]
 fn type4_plate_with_calibration_and_plate_selection() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     let path = fixture("bds_two_plates_type4.c3d");

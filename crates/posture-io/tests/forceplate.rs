@@ -1,7 +1,9 @@
 //! Force-plate readers: the 24 shared BDS trials against the data set authors' published
 //! metrics, the AP axis decision, the generic table reader and its errors.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 
 use posture_io::forceplate::{
     analyze_recording, cop_from_forces, parse_bds, parse_table, read_bds, CopColumns, Delimiter,
@@ -11,20 +13,6 @@ use posture_io::forceplate::{
 /// The agreement asked of the published values: 1e-6 relative (they are printed to 16 digits;
 /// the residual differences are round-off and scipy's numerical F quantile, about 1e-12).
 const PUBLISHED_REL_TOL: f64 = 1e-6;
-
-/// The data directory: `POSTURE_BDS_DIR`, or `shared/data/bds` beside or above the repository.
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join("BDSinfoCOP-subset.tsv").is_file())
-}
 
 /// (trial, COParea, COPvelo, COPmfreq) from the published table.
 fn published(dir: &Path) -> Vec<(String, f64, f64, f64)> {
@@ -53,8 +41,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn bds_trials_reproduce_the_published_metrics() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     let rows = published(&dir);
@@ -91,8 +78,7 @@ fn bds_trials_reproduce_the_published_metrics() {
 
 #[test]
 fn bds_x_is_the_larger_sway_axis_and_matches_the_moments() {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found; test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     let mut sd_larger = 0;
@@ -126,15 +112,7 @@ fn bds_x_is_the_larger_sway_axis_and_matches_the_moments() {
         let fm = parse_table(
             &std::fs::read_to_string(&path).unwrap(),
             &path,
-            &TableOptions {
-                delimiter: Delimiter::Tab,
-                columns: CopColumns::ForcesMoments {
-                    forces: ["Fx[N]".into(), "Fy[N]".into(), "Fz[N]".into()],
-                    moments: ["Mx[Nm]".into(), "My[Nm]".into(), "Mz[Nm]".into()],
-                    origin_offset_m: [0.0; 3],
-                },
-                rate: RateSource::Fixed(100.0),
-            },
+            &common::bds_forces_moments_options(),
         )
         .unwrap();
         for (a, b) in fm
@@ -262,8 +240,7 @@ fn bds_sdf_fit_is_stable_across_the_shared_trials() {
         fit_sdf, fit_sdf_regions, max_lag_for_record, stabilogram_diffusion, SdfFitOptions,
         SdfRegions,
     };
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found; test skipped");
+    let Some(dir) = common::bds_dir_or_skip() else {
         return;
     };
     // Quiet-standing critical times in the literature lie around 0.5-2.5 s (Collins & De Luca

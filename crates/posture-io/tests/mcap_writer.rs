@@ -7,8 +7,8 @@ use std::io::Cursor;
 
 use nalgebra::Vector4;
 use posture_io::mcap::{
-    METADATA_RUN, METADATA_SUMMARY, SCENE_FRAME, TOPIC_BODY, TOPIC_COP, TOPIC_ESTIMATE,
-    TOPIC_MEASUREMENT, TOPIC_NOISE, TOPIC_SOLVER, TOPIC_STATE, TOPIC_TORQUE,
+    METADATA_RUN, METADATA_SUMMARY, SCENE_FRAME, TOPICS, TOPIC_BODY, TOPIC_NOISE, TOPIC_SOLVER,
+    TOPIC_STATE,
 };
 use posture_io::{McapOptions, McapRecorder, Provenance};
 use posture_mpc::{Backend, ControlStatus};
@@ -196,19 +196,7 @@ fn round_trip_gives_exactly_the_recorded_messages_and_metadata() {
     // Messages come in recording order: 8 per step.
     for (k, (s, group)) in steps.iter().zip(messages.chunks(8)).enumerate() {
         let topics: Vec<&str> = group.iter().map(|m| m.0.as_str()).collect();
-        assert_eq!(
-            topics,
-            [
-                TOPIC_STATE,
-                TOPIC_ESTIMATE,
-                TOPIC_MEASUREMENT,
-                TOPIC_TORQUE,
-                TOPIC_COP,
-                TOPIC_NOISE,
-                TOPIC_SOLVER,
-                TOPIC_BODY
-            ]
-        );
+        assert_eq!(topics, TOPICS);
         for m in group {
             assert_eq!(m.3, k as u32);
             assert_eq!(

@@ -8,6 +8,8 @@
 #[path = "../../posture-sim/tests/support/mod.rs"]
 mod support;
 
+mod common;
+
 use std::path::Path;
 
 use posture_io::forceplate::{
@@ -50,15 +52,7 @@ fn cop_options() -> TableOptions {
 }
 
 fn forces_options() -> TableOptions {
-    TableOptions {
-        delimiter: Delimiter::Tab,
-        columns: CopColumns::ForcesMoments {
-            forces: ["Fx[N]".into(), "Fy[N]".into(), "Fz[N]".into()],
-            moments: ["Mx[Nm]".into(), "My[Nm]".into(), "Mz[Nm]".into()],
-            origin_offset_m: [0.0; 3],
-        },
-        rate: RateSource::Fixed(100.0),
-    }
+    common::bds_forces_moments_options()
 }
 
 fn analyze(r: posture_io::forceplate::Result<CopRecording>, text: &str) {

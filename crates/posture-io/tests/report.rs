@@ -27,6 +27,11 @@ fn est(mean: f64, half: f64, n: usize) -> Estimate {
     }
 }
 
+/// `v` with every value multiplied by `k` (a series' band edges, a second series).
+fn scaled(v: &[f64], k: f64) -> Vec<f64> {
+    v.iter().map(|v| v * k).collect()
+}
+
 fn lines_figure() -> Figure {
     let lags: Vec<f64> = (0..40).map(|i| 0.01 * 1.15f64.powi(i)).collect();
     let sdf: Vec<f64> = lags.iter().map(|t| 2.0 * t.powf(0.8)).collect();
@@ -55,15 +60,15 @@ fn lines_figure() -> Figure {
                         label: "100 ms".into(),
                         x: lags.clone(),
                         y: with_gaps,
-                        low: Some(sdf.iter().map(|v| v * 0.7).collect()),
-                        high: Some(sdf.iter().map(|v| v * 1.4).collect()),
+                        low: Some(scaled(&sdf, 0.7)),
+                        high: Some(scaled(&sdf, 1.4)),
                         style: SeriesStyle::Line,
                         color: 0,
                     },
                     Series {
                         label: "recorded".into(),
                         x: lags.clone(),
-                        y: sdf.iter().map(|v| v * 3.0).collect(),
+                        y: scaled(&sdf, 3.0),
                         style: SeriesStyle::Dashed,
                         color: 2,
                         ..Default::default()
@@ -831,15 +836,15 @@ fn awkward_figure() -> Figure {
                         label: "ours".into(),
                         x: cells.iter().map(|c| c.0).collect(),
                         y: ours.clone(),
-                        low: Some(ours.iter().map(|v| v * 0.8).collect()),
-                        high: Some(ours.iter().map(|v| v * 1.25).collect()),
+                        low: Some(scaled(&ours, 0.8)),
+                        high: Some(scaled(&ours, 1.25)),
                         style: SeriesStyle::Points,
                         color: 0,
                     },
                     Series {
                         label: "paper".into(),
                         x: cells.iter().map(|c| c.0).collect(),
-                        y: ours.iter().map(|v| v * 2.0).collect(),
+                        y: scaled(&ours, 2.0),
                         style: SeriesStyle::Points,
                         color: 2,
                         ..Default::default()

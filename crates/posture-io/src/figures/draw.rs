@@ -1,5 +1,7 @@
 //! Drawing the figures of [`super::PlotData`] with plotters.
 
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
 use posture_metrics as metrics;
 
@@ -30,6 +32,51 @@ const SHADE_: RGBColor = RGBColor(255, 200, 120);
 
 pub(crate) fn pe<E: std::fmt::Display>(e: E) -> IoError {
     IoError::Figure(e.to_string())
+}
+
+/// Draw the axes of `chart` in the style of this crate's figures: `x_desc` and `y_desc`
+/// under and beside them, light grid lines.
+pub(super) fn draw_mesh<DB, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    x_desc: impl Into<String>,
+    y_desc: impl Into<String>,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    X: Ranged + ValueFormatter<X::ValueType>,
+    Y: Ranged + ValueFormatter<Y::ValueType>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(pe)
+}
+
+/// Draw the legend of `chart` at `position`: labels of font size `font` on a translucent
+/// white box bordered in `border`.
+pub(crate) fn draw_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font: f64,
+    border: RGBColor,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .label_font((FONT, font))
+        .background_style(WHITE.mix(0.85))
+        .border_style(border)
+        .position(position)
+        .draw()
+        .map_err(pe)
 }
 
 /// Min/max envelope of a series, at most [`MAX_DRAWN_POINTS`] points, in time order.
@@ -125,15 +172,7 @@ pub(super) fn time_panel<DB: DrawingBackend>(
         .y_label_area_size(88)
         .build_cartesian_2d(0.0..t_end.max(1e-9), y0..y1)
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc(y_desc)
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(pe)?;
+    draw_mesh(&mut chart, "time (s)", y_desc)?;
     for &(a, b) in shade {
         let (a, b) = (a.max(0.0), b.min(t_end));
         if b > a {
@@ -159,14 +198,7 @@ pub(super) fn time_panel<DB: DrawingBackend>(
         .label(l.label.clone())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(GREY_)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(pe)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 15.0, GREY_)?;
     Ok(())
 }
 
@@ -418,15 +450,11 @@ pub(super) fn sdf_svg(
             .y_label_area_size(88)
             .build_cartesian_2d(0.0..x1, lo.min(0.0)..hi)
             .map_err(pe)?;
-        chart
-            .configure_mesh()
-            .x_desc("time interval Δt (s)")
-            .y_desc("mean squared COP displacement (mm²)")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(pe)?;
+        draw_mesh(
+            &mut chart,
+            "time interval Δt (s)",
+            "mean squared COP displacement (mm²)",
+        )?;
         chart
             .draw_series(LineSeries::new(
                 envelope(&curve.lags_s, &curve.msd_mm2),
@@ -465,14 +493,7 @@ pub(super) fn sdf_svg(
                 ))
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(GREY_)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(pe)?;
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 15.0, GREY_)?;
         Ok(())
     })
 }

@@ -10,7 +10,7 @@
 use plotters::prelude::*;
 use posture_sim::FitReport;
 
-use super::draw::{pe, titled_svg, FONT, GREY_};
+use super::draw::{draw_legend, draw_mesh, pe, titled_svg, FONT, GREY_};
 use crate::error::{IoError, Result};
 
 /// Name of the figure.
@@ -62,69 +62,48 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
                 .y_label_area_size(88)
                 .build_cartesian_2d((x0..x1).log_scale(), (lo / 1.3..hi * 1.3).log_scale())
                 .map_err(pe)?;
-            chart
-                .configure_mesh()
-                .x_desc("time interval Δt (s)")
-                .y_desc("mean squared AP COP displacement (mm²)")
-                .label_style((FONT, 15))
-                .axis_desc_style((FONT, 16))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(pe)?;
+            draw_mesh(
+                &mut chart,
+                "time interval Δt (s)",
+                "mean squared AP COP displacement (mm²)",
+            )?;
             let band = |min: &[f64], max: &[f64]| -> Vec<(f64, f64)> {
                 let mut p: Vec<(f64, f64)> =
                     lags.iter().copied().zip(min.iter().copied()).collect();
                 p.extend(lags.iter().copied().zip(max.iter().copied()).rev());
                 p
             };
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    band(&rec.sdf_min_mm2, &rec.sdf_max_mm2),
-                    GREY_.mix(0.25).filled(),
-                )))
-                .map_err(pe)?
-                .label("recorded trials (range)")
-                .legend(|(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], GREY_.mix(0.25).filled())
-                });
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    band(&fit.sdf_min_mm2, &fit.sdf_max_mm2),
-                    BLUE_.mix(0.2).filled(),
-                )))
-                .map_err(pe)?
-                .label("fitted seeds (range)")
-                .legend(|(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], BLUE_.mix(0.2).filled())
-                });
-            chart
-                .draw_series(LineSeries::new(
-                    lags.iter().copied().zip(rec.sdf_mean_mm2.iter().copied()),
-                    BLACK.stroke_width(2),
-                ))
-                .map_err(pe)?
-                .label("recorded mean")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
-                });
-            chart
-                .draw_series(LineSeries::new(
-                    lags.iter().copied().zip(fit.sdf_mean_mm2.iter().copied()),
-                    BLUE_.stroke_width(2),
-                ))
-                .map_err(pe)?
-                .label("fitted mean")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], BLUE_.stroke_width(2))
-                });
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(GREY_)
-                .label_font((FONT, 15))
-                .draw()
-                .map_err(pe)?;
+            // The bands first (behind the means), each with its legend's swatch.
+            for (stats, fill, label) in [
+                (rec, GREY_.mix(0.25), "recorded trials (range)"),
+                (fit, BLUE_.mix(0.2), "fitted seeds (range)"),
+            ] {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        band(&stats.sdf_min_mm2, &stats.sdf_max_mm2),
+                        fill.filled(),
+                    )))
+                    .map_err(pe)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 20, y + 5)], fill.filled())
+                    });
+            }
+            for (stats, color, label) in
+                [(rec, BLACK, "recorded mean"), (fit, BLUE_, "fitted mean")]
+            {
+                chart
+                    .draw_series(LineSeries::new(
+                        lags.iter().copied().zip(stats.sdf_mean_mm2.iter().copied()),
+                        color.stroke_width(2),
+                    ))
+                    .map_err(pe)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15.0, GREY_)?;
             Ok(())
         },
     )?;

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use posture_sim::poles::{Pole, PoleReport};
 
-use super::draw::{pe, titled_svg, FONT};
+use super::draw::{draw_legend, draw_mesh, pe, titled_svg};
 use crate::error::Result;
 
 /// Names of the files written by [`write_pole_figures`], in order.
@@ -79,15 +79,7 @@ fn pole_map(
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, -ymax..ymax)
             .map_err(pe)?;
-        chart
-            .configure_mesh()
-            .x_desc("real part (1/s)")
-            .y_desc("imaginary part (rad/s)")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(pe)?;
+        draw_mesh(&mut chart, "real part (1/s)", "imaginary part (rad/s)")?;
         chart
             .draw_series(LineSeries::new(
                 vec![(0.0, -ymax), (0.0, ymax)],
@@ -139,14 +131,7 @@ fn pole_map(
                 series!(pts, color, name.to_string(), name);
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(GREY_)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(pe)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15.0, GREY_)?;
         Ok(())
     })
 }

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use posture_metrics as metrics;
 
-use super::draw::{self, pe, Line, BLUE_, FONT, GREEN_, GREY_, RED_};
+use super::draw::{self, pe, Line, BLUE_, GREEN_, GREY_, RED_};
 use super::{Staged, MAX_DRAWN_POINTS};
 use crate::error::{IoError, Result};
 use crate::forceplate::{recording_sdf, CopRecording, TrialAnalysis};
@@ -209,15 +209,7 @@ fn plane<DB: DrawingBackend>(
         .y_label_area_size(y_lab)
         .build_cartesian_2d(cx - hx..cx + hx, cy - hy..cy + hy)
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .x_desc("ML COP (mm)")
-        .y_desc("AP COP (mm)")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(pe)?;
+    draw::draw_mesh(&mut chart, "ML COP (mm)", "AP COP (mm)")?;
     let stride = ap.len().div_ceil(MAX_DRAWN_POINTS).max(1);
     let path: Vec<(f64, f64)> = ml
         .iter()
@@ -244,13 +236,6 @@ fn plane<DB: DrawingBackend>(
         .map_err(pe)?
         .label("mean")
         .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(GREY_)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(pe)?;
+    draw::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 14.0, GREY_)?;
     Ok(())
 }

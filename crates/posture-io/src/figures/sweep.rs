@@ -11,7 +11,9 @@
 use plotters::prelude::*;
 use posture_sim::sweep::SweepResult;
 
-use super::draw::{pe, range_of, time_panel, titled_svg, Line, FONT, GREY_, PALETTE};
+use super::draw::{
+    draw_legend, draw_mesh, pe, range_of, time_panel, titled_svg, Line, GREY_, PALETTE,
+};
 use crate::error::Result;
 
 /// Name of the ratio figure.
@@ -114,15 +116,7 @@ fn ratio_figure(result: &SweepResult, subtitle: &str, unit: &str) -> Result<Stri
                 .y_label_area_size(70)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(pe)?;
-            chart
-                .configure_mesh()
-                .x_desc(format!("magnitude ({unit})"))
-                .y_desc("hip_ankle_ratio")
-                .label_style((FONT, 15))
-                .axis_desc_style((FONT, 16))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(pe)?;
+            draw_mesh(&mut chart, format!("magnitude ({unit})"), "hip_ankle_ratio")?;
             for (j, ctrl) in controllers(result).iter().enumerate() {
                 let color = PALETTE[j % PALETTE.len()];
                 let rows: Vec<_> = result
@@ -165,14 +159,7 @@ fn ratio_figure(result: &SweepResult, subtitle: &str, unit: &str) -> Result<Stri
                     )
                     .map_err(pe)?;
             }
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(GREY_)
-                .position(SeriesLabelPosition::UpperLeft)
-                .draw()
-                .map_err(pe)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15.0, GREY_)?;
             Ok(())
         },
     )

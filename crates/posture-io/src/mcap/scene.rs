@@ -116,62 +116,26 @@ const IDENTITY: Quat = Quat {
     z: 0.0,
     w: 1.0,
 };
-const ORIGIN: Pose = Pose {
-    position: Vec3 {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-    },
-    orientation: IDENTITY,
-};
-const FOOT_COLOR: Color = Color {
-    r: 0.45,
-    g: 0.45,
-    b: 0.5,
-    a: 1.0,
-};
-const LEG_COLOR: Color = Color {
-    r: 0.15,
-    g: 0.4,
-    b: 0.85,
-    a: 1.0,
-};
-const TRUNK_COLOR: Color = Color {
-    r: 0.1,
-    g: 0.65,
-    b: 0.35,
-    a: 1.0,
-};
-const JOINT_COLOR: Color = Color {
-    r: 0.1,
-    g: 0.1,
-    b: 0.1,
-    a: 1.0,
-};
-const HEAD_COLOR: Color = Color {
-    r: 0.95,
-    g: 0.75,
-    b: 0.55,
-    a: 1.0,
-};
-const COP_COLOR: Color = Color {
-    r: 0.9,
-    g: 0.1,
-    b: 0.1,
-    a: 1.0,
-};
-const GROUND_COLOR: Color = Color {
-    r: 0.8,
-    g: 0.8,
-    b: 0.8,
-    a: 0.6,
-};
+const ORIGIN: Pose = at(p(0.0, 0.0));
+/// A colour of red, green, blue and opacity, each in `[0, 1]`.
+const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
+}
+const FOOT_COLOR: Color = rgba(0.45, 0.45, 0.5, 1.0);
+const LEG_COLOR: Color = rgba(0.15, 0.4, 0.85, 1.0);
+const TRUNK_COLOR: Color = rgba(0.1, 0.65, 0.35, 1.0);
+const JOINT_COLOR: Color = rgba(0.1, 0.1, 0.1, 1.0);
+const HEAD_COLOR: Color = rgba(0.95, 0.75, 0.55, 1.0);
+const COP_COLOR: Color = rgba(0.9, 0.1, 0.1, 1.0);
+const GROUND_COLOR: Color = rgba(0.8, 0.8, 0.8, 0.6);
 
-fn p(x: f64, z: f64) -> Vec3 {
+/// The point at `x` (anterior) and `z` (up) in the body's plane.
+const fn p(x: f64, z: f64) -> Vec3 {
     Vec3 { x, y: 0.0, z }
 }
 
-fn at(position: Vec3) -> Pose {
+/// The pose at `position`, unrotated.
+const fn at(position: Vec3) -> Pose {
     Pose {
         position,
         orientation: IDENTITY,

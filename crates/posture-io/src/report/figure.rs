@@ -23,7 +23,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use posture_sim::reproduce::{Figure, Panel, Series, SeriesStyle};
 
 use crate::error::{IoError, Result};
-use crate::figures::draw::{envelope, pe, range_of, FONT, GREY_, MAX_DRAWN_MAGNITUDE, PALETTE};
+use crate::figures::draw::{
+    draw_legend, envelope, pe, range_of, FONT, GREY_, MAX_DRAWN_MAGNITUDE, PALETTE,
+};
 
 /// Pixels of one panel (width, height).
 pub const PANEL_SIZE: (u32, u32) = (540, 380);
@@ -806,18 +808,8 @@ where
         }
     }
     if any_label {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, LABEL_FONT))
-            .background_style(WHITE.mix(0.85))
-            .border_style(GREY_)
-            .position(legend_corner(
-                c.points,
-                (c.x.0, c.x.1, p.x_log),
-                (c.y.0, c.y.1, p.y_log),
-            ))
-            .draw()
-            .map_err(pe)?;
+        let corner = legend_corner(c.points, (c.x.0, c.x.1, p.x_log), (c.y.0, c.y.1, p.y_log));
+        draw_legend(&mut chart, corner, LABEL_FONT, GREY_)?;
     }
     Ok(())
 }

@@ -6,10 +6,11 @@
 //! Python's `xml.etree` accepts it as it is). Character references are numeric (`&#160;`),
 //! never HTML's named entities, which XML does not know.
 
-use posture_sim::reproduce::{Check, Claim, ConditionResult, Estimate, ReproReport, Verdict};
+use posture_sim::reproduce::{Estimate, ReproReport, Verdict};
 
+use super::content::{self, Cell, Heading, Para, Renderer, Table, Top, INTERRUPTED, LEAD};
 use super::format::{self as f, html as esc};
-use super::{describe_threshold, papers_title, verdict_counts, RenderedFigure};
+use super::RenderedFigure;
 
 /// The page's style sheet (no `<` or `&`, so it is valid XML text as it is).
 const STYLE: &str = r#"
@@ -54,6 +55,10 @@ figure svg { display: block; max-width: 100%; height: auto; border: 1px solid #e
 footer { color: var(--muted); font-size: .85em; margin-top: 3em; border-top: 1px solid var(--line); padding-top: .6em; }
 "#;
 
+/// The start and the end of a table of names beside values.
+const KV_OPEN: &str = "<table class=\"kv\">\n<tbody>\n";
+const KV_CLOSE: &str = "</tbody>\n</table>\n";
+
 fn badge(v: Verdict) -> String {
     format!(
         r#"<span class="badge v-{}">{}</span>"#,
@@ -91,203 +96,193 @@ fn anchor(id: &str) -> String {
 
 /// The page, with the figures already drawn (`figures`, by name).
 pub(super) fn page(report: &ReproReport, figures: &[RenderedFigure]) -> String {
-    let mut h =
-        String::with_capacity(64 * 1024 + figures.iter().map(|f| f.svg.len()).sum::<usize>());
-    let title = format!("Reproduction report: {}", papers_title(report));
-    h.push_str("<!DOCTYPE html>\n");
-    h.push_str(r#"<html xmlns="http://www.w3.org/1999/xhtml" lang="en">"#);
-    h.push_str("\n<head>\n<meta charset=\"utf-8\"/>\n");
-    h.push_str(r#"<meta name="viewport" content="width=device-width, initial-scale=1"/>"#);
-    h.push_str(&format!(
-        "\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n",
-        esc(&title)
-    ));
-    h.push_str(&format!("<header>\n<h1>{}</h1>\n", esc(&title)));
-    h.push_str(&format!(
-        "<p class=\"lead\">Every claim of the papers, our number with its 95% interval over seeds, and a verdict computed from the numbers. {} claims, {} simulation runs, {}.</p>\n",
-        report.claims.len(),
-        report.runs,
-        esc(&f::duration(report.wall_s))
-    ));
-    if report.interrupted {
-        h.push_str("<p class=\"banner\"><strong>Interrupted:</strong> the study was stopped before it finished; claims that were not evaluated are missing from this report.</p>\n");
-    }
-    h.push_str("<p class=\"tally\">");
-    for (v, n) in verdict_counts(report) {
-        h.push_str(&format!("{} {n} &#160; ", badge(v)));
-    }
-    h.push_str("</p>\n</header>\n");
+    let mut page = Page {
+        h: String::with_capacity(64 * 1024 + figures.iter().map(|f| f.svg.len()).sum::<usize>()),
+        figures,
+    };
+    content::walk(report, &mut page);
+    page.h
+}
 
-    run_info(&mut h, report);
+/// The page being written, and the figures it draws inline.
+struct Page<'a> {
+    h: String,
+    figures: &'a [RenderedFigure],
+}
 
-    if !report.explanation.is_empty() {
-        h.push_str("<section id=\"explanation\">\n<h2>What decides most verdicts</h2>\n");
-        for para in &report.explanation {
-            h.push_str(&format!("<p class=\"explanation\">{}</p>\n", esc(para)));
+/// A cell's content as HTML.
+fn inner(c: &Cell<'_>) -> String {
+    match c {
+        Cell::Text(s) => esc(s),
+        Cell::Number(s) => esc(s),
+        Cell::Code(s) => format!("<code>{}</code>", esc(s)),
+        Cell::ClaimLink(id) => format!(
+            "<a href=\"#{}\"><code>{}</code></a>",
+            esc(&anchor(id)),
+            esc(id)
+        ),
+        Cell::Verdict(v) => badge(*v),
+        Cell::Estimate(e) => est(*e),
+        Cell::Outcome(o) => esc(&f::outcome_name(*o).replace('_', " ")),
+    }
+}
+
+/// A cell as a table's `<td>` (numbers and estimates in the `num` class, outcomes in theirs).
+fn td(c: &Cell<'_>) -> String {
+    match c {
+        Cell::Estimate(_) | Cell::Number(_) => format!("<td class=\"num\">{}</td>", inner(c)),
+        Cell::Outcome(o) => format!("<td class=\"o-{}\">{}</td>", f::outcome_name(*o), inner(c)),
+        _ => format!("<td>{}</td>", inner(c)),
+    }
+}
+
+impl Page<'_> {
+    /// A row of a `kv` table: the name `key` (HTML) and its value cells.
+    fn kv_row(&mut self, key: &str, cells: &[Cell<'_>]) {
+        self.h.push_str(&format!("<tr><th>{key}</th>"));
+        for c in cells {
+            self.h.push_str(&td(c));
         }
-        h.push_str("</section>\n");
+        self.h.push_str("</tr>\n");
     }
-
-    summary(&mut h, report);
-
-    h.push_str("<section id=\"claims\">\n<h2>Claims</h2>\n");
-    for claim in &report.claims {
-        claim_section(&mut h, claim, figures);
-    }
-    h.push_str("</section>\n");
-
-    let unreferenced: Vec<&RenderedFigure> = figures
-        .iter()
-        .filter(|fig| !report.claims.iter().any(|c| c.figures.contains(&fig.name)))
-        .collect();
-    if !unreferenced.is_empty() {
-        h.push_str("<section id=\"other-figures\">\n<h2>Other figures</h2>\n");
-        for fig in unreferenced {
-            figure(&mut h, fig);
-        }
-        h.push_str("</section>\n");
-    }
-
-    h.push_str(&format!(
-        "<footer>Written by posture-io {} from the study's results; the same numbers are in <code>results.json</code>, the figures in <code>figures/</code>.</footer>\n</body>\n</html>\n",
-        env!("CARGO_PKG_VERSION")
-    ));
-    h
 }
 
-fn run_info(h: &mut String, r: &ReproReport) {
-    h.push_str("<section id=\"run\">\n<h2>Run</h2>\n<table class=\"kv\">\n<tbody>\n");
-    let rows = super::run_rows(r);
-    for (k, v) in rows {
+impl Renderer for Page<'_> {
+    fn top(&mut self, top: &Top<'_>) {
+        let (h, report) = (&mut self.h, top.report);
+        let title = format!("Reproduction report: {}", top.papers);
+        h.push_str("<!DOCTYPE html>\n");
+        h.push_str(r#"<html xmlns="http://www.w3.org/1999/xhtml" lang="en">"#);
+        h.push_str("\n<head>\n<meta charset=\"utf-8\"/>\n");
+        h.push_str(r#"<meta name="viewport" content="width=device-width, initial-scale=1"/>"#);
         h.push_str(&format!(
-            "<tr><th>{}</th><td>{}</td></tr>\n",
-            esc(k),
-            esc(&v)
+            "\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n",
+            esc(&title)
         ));
-    }
-    h.push_str("</tbody>\n</table>\n<h4>Verdict thresholds</h4>\n<table>\n<thead><tr><th>Threshold</th><th>Value</th><th>Meaning</th></tr></thead>\n<tbody>\n");
-    for (name, value) in super::thresholds(r) {
+        h.push_str(&format!("<header>\n<h1>{}</h1>\n", esc(&title)));
         h.push_str(&format!(
-            "<tr><td><code>{}</code></td><td class=\"num\">{}</td><td>{}</td></tr>\n",
-            esc(&name),
-            esc(&value),
-            esc(describe_threshold(&name))
+            "<p class=\"lead\">{LEAD} {} claims, {} simulation runs, {}.</p>\n",
+            report.claims.len(),
+            report.runs,
+            esc(&f::duration(report.wall_s))
         ));
-    }
-    h.push_str("</tbody>\n</table>\n</section>\n");
-}
-
-fn summary(h: &mut String, r: &ReproReport) {
-    h.push_str("<section id=\"summary\">\n<h2>Summary</h2>\n<div class=\"scroll\">\n<table>\n<thead><tr><th>Claim</th><th>Paper</th><th>Verdict</th><th>Paper's value</th><th>Ours</th><th>Why</th></tr></thead>\n<tbody>\n");
-    for c in &r.claims {
-        h.push_str(&format!(
-            "<tr><td><a href=\"#{}\"><code>{}</code></a></td><td>{}</td><td>{}</td><td>{}</td><td class=\"num\">{}</td><td>{}</td></tr>\n",
-            esc(&anchor(&c.id)),
-            esc(&c.id),
-            esc(&c.paper),
-            badge(c.verdict),
-            esc(&f::truncate(&f::value(&c.paper_value), 80)),
-            est(c.ours.as_ref()),
-            esc(&f::truncate(&c.why, f::SUMMARY_CHARS)),
-        ));
-    }
-    h.push_str("</tbody>\n</table>\n</div>\n</section>\n");
-}
-
-fn claim_section(h: &mut String, c: &Claim, figures: &[RenderedFigure]) {
-    h.push_str(&format!(
-        "<section class=\"claim\" id=\"{}\">\n<h3><code>{}</code> {}</h3>\n",
-        esc(&anchor(&c.id)),
-        esc(&c.id),
-        badge(c.verdict)
-    ));
-    h.push_str(&format!(
-        "<p class=\"statement\">{}</p>\n",
-        esc(&c.statement)
-    ));
-    h.push_str("<table class=\"kv\">\n<tbody>\n");
-    h.push_str(&format!(
-        "<tr><th>Paper</th><td>{}</td></tr>\n",
-        esc(&c.paper)
-    ));
-    h.push_str(&format!(
-        "<tr><th>Paper's value</th><td>{}</td></tr>\n",
-        esc(&f::value(&c.paper_value))
-    ));
-    h.push_str(&format!(
-        "<tr><th>Ours (first condition)</th><td class=\"num\">{}</td></tr>\n",
-        est(c.ours.as_ref())
-    ));
-    h.push_str("</tbody>\n</table>\n");
-    h.push_str(&format!(
-        "<p class=\"why\"><strong>Why:</strong> {}</p>\n",
-        esc(&c.why)
-    ));
-    if !c.conditions.is_empty() {
-        h.push_str("<h4>Conditions</h4>\n<div class=\"scroll\">\n<table>\n<thead><tr><th>Condition</th><th>Body</th><th>Delay reading</th><th>Verdict</th><th>Ours</th><th>Why</th></tr></thead>\n<tbody>\n");
-        for k in &c.conditions {
+        if report.interrupted {
             h.push_str(&format!(
-                "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td class=\"num\">{}</td><td>{}</td></tr>\n",
-                esc(&k.label),
-                esc(&k.body),
-                esc(f::reading_words(k.delay_reading)),
-                badge(k.verdict),
-                est(k.ours.as_ref()),
-                esc(&k.why)
+                "<p class=\"banner\"><strong>Interrupted:</strong> {INTERRUPTED}</p>\n"
             ));
         }
-        h.push_str("</tbody>\n</table>\n</div>\n");
-        let n: usize = c.conditions.iter().map(|k| k.checks.len()).sum();
-        h.push_str(&format!(
+        h.push_str("<p class=\"tally\">");
+        for &(v, n) in &top.tally {
+            h.push_str(&format!("{} {n} &#160; ", badge(v)));
+        }
+        h.push_str("</p>\n</header>\n");
+    }
+
+    fn section(&mut self, id: &str, title: &str) {
+        self.h
+            .push_str(&format!("<section id=\"{id}\">\n<h2>{title}</h2>\n"));
+    }
+
+    fn end_section(&mut self) {
+        self.h.push_str("</section>\n");
+    }
+
+    fn heading(&mut self, heading: Heading<'_>) {
+        let text = match heading {
+            Heading::Thresholds => "<h4>Verdict thresholds</h4>\n".to_string(),
+            Heading::Claim(c) => format!(
+                "<section class=\"claim\" id=\"{}\">\n<h3><code>{}</code> {}</h3>\n",
+                esc(&anchor(&c.id)),
+                esc(&c.id),
+                badge(c.verdict)
+            ),
+            Heading::Conditions => "<h4>Conditions</h4>\n".to_string(),
+            Heading::Condition(k) => {
+                format!("<h5>{} {}</h5>\n", esc(&k.label), badge(k.verdict))
+            }
+        };
+        self.h.push_str(&text);
+    }
+
+    fn paragraph(&mut self, p: Para<'_>) {
+        let text = match p {
+            Para::Explanation(s) => format!("<p class=\"explanation\">{}</p>\n", esc(s)),
+            Para::Statement(s) => format!("<p class=\"statement\">{}</p>\n", esc(s)),
+            Para::Why(s) => format!("<p class=\"why\"><strong>Why:</strong> {}</p>\n", esc(s)),
+            Para::NoChecks => "<p>No checks.</p>\n".to_string(),
+        };
+        self.h.push_str(&text);
+    }
+
+    fn table(&mut self, kind: Table, header: &[&str], rows: &[Vec<Cell<'_>>]) {
+        if kind == Table::Settings {
+            // Each name beside its value, without a header.
+            self.h.push_str(KV_OPEN);
+            for (key, cells) in rows.iter().filter_map(|r| r.split_first()) {
+                self.kv_row(&inner(key), cells);
+            }
+            self.h.push_str(KV_CLOSE);
+            return;
+        }
+        let scroll = kind != Table::Thresholds;
+        let h = &mut self.h;
+        if scroll {
+            h.push_str("<div class=\"scroll\">\n");
+        }
+        h.push_str("<table>\n<thead><tr>");
+        for name in header {
+            h.push_str(&format!("<th>{name}</th>"));
+        }
+        h.push_str("</tr></thead>\n<tbody>\n");
+        for row in rows {
+            h.push_str("<tr>");
+            for c in row {
+                h.push_str(&td(c));
+            }
+            h.push_str("</tr>\n");
+        }
+        h.push_str("</tbody>\n</table>\n");
+        if scroll {
+            h.push_str("</div>\n");
+        }
+    }
+
+    fn facts(&mut self, rows: &[(&str, Cell<'_>)]) {
+        self.h.push_str(KV_OPEN);
+        for (key, value) in rows {
+            self.kv_row(key, std::slice::from_ref(value));
+        }
+        self.h.push_str(KV_CLOSE);
+    }
+
+    fn checks(&mut self, n: usize) {
+        self.h.push_str(&format!(
             "<details>\n<summary>Every check ({n})</summary>\n"
         ));
-        for k in &c.conditions {
-            checks_table(h, k);
+    }
+
+    fn end_checks(&mut self) {
+        self.h.push_str("</details>\n");
+    }
+
+    fn figure(&mut self, name: &str, _title: &str) {
+        if let Some(fig) = self.figures.iter().find(|fig| fig.name == name) {
+            self.h.push_str(&format!(
+                "<figure id=\"fig-{}\">\n{}</figure>\n",
+                esc(&fig.name),
+                fig.svg
+            ));
         }
-        h.push_str("</details>\n");
     }
-    for name in &c.figures {
-        if let Some(fig) = figures.iter().find(|fig| &fig.name == name) {
-            figure(h, fig);
-        }
-    }
-    h.push_str("</section>\n");
-}
 
-fn checks_table(h: &mut String, k: &ConditionResult) {
-    h.push_str(&format!(
-        "<h5>{} {}</h5>\n",
-        esc(&k.label),
-        badge(k.verdict)
-    ));
-    if k.checks.is_empty() {
-        h.push_str("<p>No checks.</p>\n");
-        return;
+    fn end_claim(&mut self) {
+        self.h.push_str("</section>\n");
     }
-    h.push_str("<div class=\"scroll\">\n<table>\n<thead><tr><th>Check</th><th>Paper</th><th>Ours</th><th>Rule</th><th>Outcome</th><th>Note</th></tr></thead>\n<tbody>\n");
-    for ch in &k.checks {
-        check_row(h, ch);
+
+    fn footer(&mut self) {
+        self.h.push_str(&format!(
+            "<footer>Written by posture-io {} from the study's results; the same numbers are in <code>results.json</code>, the figures in <code>figures/</code>.</footer>\n</body>\n</html>\n",
+            env!("CARGO_PKG_VERSION")
+        ));
     }
-    h.push_str("</tbody>\n</table>\n</div>\n");
-}
-
-fn check_row(h: &mut String, ch: &Check) {
-    let o = f::outcome_name(ch.outcome);
-    h.push_str(&format!(
-        "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td class=\"o-{o}\">{}</td><td>{}</td></tr>\n",
-        esc(&ch.label),
-        esc(&f::opt_num(ch.paper_value)),
-        est(ch.ours.as_ref()),
-        esc(&ch.rule),
-        esc(&o.replace('_', " ")),
-        esc(&ch.note)
-    ));
-}
-
-fn figure(h: &mut String, fig: &RenderedFigure) {
-    h.push_str(&format!(
-        "<figure id=\"fig-{}\">\n{}</figure>\n",
-        esc(&fig.name),
-        fig.svg
-    ));
 }

@@ -1,10 +1,11 @@
 //! `report.md`: the page's content in Markdown (GitHub's dialect: pipe tables, `<details>`),
 //! every text escaped so that it reads as text, the figures as images `figures/NAME.svg`.
 
-use posture_sim::reproduce::{Claim, Estimate, ReproReport, Verdict};
+use posture_sim::reproduce::{Estimate, ReproReport, Verdict};
 
+use super::content::{self, Cell, Heading, Para, Renderer, Table, Top, INTERRUPTED, LEAD};
 use super::format::{self as f, md, md_code};
-use super::{describe_threshold, papers_title, verdict_counts, FIGURES_DIR};
+use super::FIGURES_DIR;
 
 fn verdict(v: Verdict) -> String {
     let mark = match v {
@@ -20,6 +21,18 @@ fn verdict(v: Verdict) -> String {
 /// Markdown leaves alone (no link without a `(` or a definition), so it is not escaped.
 fn est(e: Option<&Estimate>) -> String {
     f::estimate(e)
+}
+
+/// A cell as Markdown.
+fn cell(c: &Cell<'_>) -> String {
+    match c {
+        Cell::Text(s) => md(s),
+        Cell::Number(s) => md(s),
+        Cell::Code(s) | Cell::ClaimLink(s) => md_code(s),
+        Cell::Verdict(v) => verdict(*v),
+        Cell::Estimate(e) => est(*e),
+        Cell::Outcome(o) => md(&f::outcome_name(*o).replace('_', " ")),
+    }
 }
 
 /// One table row of already escaped cells.
@@ -38,184 +51,109 @@ fn header(h: &mut String, names: &[&str]) {
 }
 
 pub(super) fn page(r: &ReproReport) -> String {
-    let mut h = String::with_capacity(32 * 1024);
-    h.push_str(&format!(
-        "# Reproduction report: {}\n\n",
-        md(papers_title(r))
-    ));
-    h.push_str(&format!(
-        "Every claim of the papers, our number with its 95% interval over seeds, and a verdict computed from the numbers. {} claims, {} simulation runs, {}.\n\n",
-        r.claims.len(),
-        r.runs,
-        md(&f::duration(r.wall_s))
-    ));
-    if r.interrupted {
-        h.push_str("> **Interrupted:** the study was stopped before it finished; claims that were not evaluated are missing from this report.\n\n");
-    }
-    let tally: Vec<String> = verdict_counts(r)
-        .into_iter()
-        .map(|(v, n)| format!("{} {n}", verdict(v)))
-        .collect();
-    if !tally.is_empty() {
-        h.push_str(&tally.join(" · "));
-        h.push_str("\n\n");
-    }
+    let mut doc = Doc {
+        h: String::with_capacity(32 * 1024),
+    };
+    content::walk(r, &mut doc);
+    doc.h
+}
 
-    h.push_str("## Run\n\n");
-    header(&mut h, &["Setting", "Value"]);
-    for (k, v) in super::run_rows(r) {
-        row(&mut h, &[md(k), md(&v)]);
-    }
-    h.push_str("\n### Verdict thresholds\n\n");
-    header(&mut h, &["Threshold", "Value", "Meaning"]);
-    for (name, value) in super::thresholds(r) {
-        row(
-            &mut h,
-            &[md_code(&name), md(&value), md(describe_threshold(&name))],
-        );
-    }
-    h.push('\n');
+/// The Markdown being written.
+struct Doc {
+    h: String,
+}
 
-    if !r.explanation.is_empty() {
-        h.push_str("## What decides most verdicts\n\n");
-        for para in &r.explanation {
-            h.push_str(&md(para));
+impl Renderer for Doc {
+    fn top(&mut self, top: &Top<'_>) {
+        let (h, r) = (&mut self.h, top.report);
+        h.push_str(&format!("# Reproduction report: {}\n\n", md(top.papers)));
+        h.push_str(&format!(
+            "{LEAD} {} claims, {} simulation runs, {}.\n\n",
+            r.claims.len(),
+            r.runs,
+            md(&f::duration(r.wall_s))
+        ));
+        if r.interrupted {
+            h.push_str(&format!("> **Interrupted:** {INTERRUPTED}\n\n"));
+        }
+        let tally: Vec<String> = top
+            .tally
+            .iter()
+            .map(|&(v, n)| format!("{} {n}", verdict(v)))
+            .collect();
+        if !tally.is_empty() {
+            h.push_str(&tally.join(" · "));
             h.push_str("\n\n");
         }
     }
 
-    h.push_str("## Summary\n\n");
-    header(
-        &mut h,
-        &["Claim", "Paper", "Verdict", "Paper's value", "Ours", "Why"],
-    );
-    for c in &r.claims {
-        row(
-            &mut h,
-            &[
-                md_code(&c.id),
-                md(&c.paper),
-                verdict(c.verdict),
-                md(&f::truncate(&f::value(&c.paper_value), 80)),
-                est(c.ours.as_ref()),
-                md(&f::truncate(&c.why, f::SUMMARY_CHARS)),
-            ],
-        );
+    fn section(&mut self, _id: &str, title: &str) {
+        self.h.push_str(&format!("## {title}\n\n"));
     }
-    h.push('\n');
 
-    h.push_str("## Claims\n\n");
-    for c in &r.claims {
-        claim(&mut h, c, r);
+    fn end_section(&mut self) {}
+
+    fn heading(&mut self, heading: Heading<'_>) {
+        let text = match heading {
+            Heading::Thresholds => "### Verdict thresholds\n\n".to_string(),
+            Heading::Claim(c) => format!("### {} — {}\n\n", md_code(&c.id), verdict(c.verdict)),
+            Heading::Conditions => "#### Conditions\n\n".to_string(),
+            Heading::Condition(k) => format!("##### {} — {}\n\n", md(&k.label), verdict(k.verdict)),
+        };
+        self.h.push_str(&text);
     }
-    let unreferenced: Vec<_> = r
-        .figures
-        .iter()
-        .filter(|fig| !r.claims.iter().any(|c| c.figures.contains(&fig.name)))
-        .collect();
-    if !unreferenced.is_empty() {
-        h.push_str("## Other figures\n\n");
-        for fig in unreferenced {
-            image(&mut h, &fig.name, &fig.title);
+
+    fn paragraph(&mut self, p: Para<'_>) {
+        let text = match p {
+            Para::Explanation(s) => format!("{}\n\n", md(s)),
+            Para::Statement(s) => format!("> {}\n\n", md(s)),
+            Para::Why(s) => format!("**Why:** {}\n\n", md(s)),
+            Para::NoChecks => "No checks.\n\n".to_string(),
+        };
+        self.h.push_str(&text);
+    }
+
+    fn table(&mut self, _kind: Table, names: &[&str], rows: &[Vec<Cell<'_>>]) {
+        header(&mut self.h, names);
+        for r in rows {
+            row(&mut self.h, &r.iter().map(cell).collect::<Vec<_>>());
         }
+        self.h.push('\n');
     }
-    h.push_str(&format!(
-        "---\n\nWritten by posture-io {} from the study's results; the same numbers are in `results.json`, the figures in `{FIGURES_DIR}/`.\n",
-        env!("CARGO_PKG_VERSION")
-    ));
-    h
-}
 
-fn image(h: &mut String, name: &str, title: &str) {
-    if !super::figure::is_stem(name) {
-        // Not drawable under that name (write_report refuses it); named, not linked.
-        h.push_str(&format!("(figure {})\n\n", md_code(name)));
-        return;
-    }
-    h.push_str(&format!("![{}]({FIGURES_DIR}/{name}.svg)\n\n", md(title)));
-}
-
-fn claim(h: &mut String, c: &Claim, r: &ReproReport) {
-    h.push_str(&format!(
-        "### {} — {}\n\n",
-        md_code(&c.id),
-        verdict(c.verdict)
-    ));
-    h.push_str(&format!("> {}\n\n", md(&c.statement)));
-    h.push_str(&format!("- Paper: {}\n", md(&c.paper)));
-    h.push_str(&format!(
-        "- Paper's value: {}\n",
-        md(&f::value(&c.paper_value))
-    ));
-    h.push_str(&format!(
-        "- Ours (first condition): {}\n\n",
-        est(c.ours.as_ref())
-    ));
-    h.push_str(&format!("**Why:** {}\n\n", md(&c.why)));
-    if !c.conditions.is_empty() {
-        h.push_str("#### Conditions\n\n");
-        header(
-            h,
-            &[
-                "Condition",
-                "Body",
-                "Delay reading",
-                "Verdict",
-                "Ours",
-                "Why",
-            ],
-        );
-        for k in &c.conditions {
-            row(
-                h,
-                &[
-                    md(&k.label),
-                    md_code(&k.body),
-                    md(f::reading_words(k.delay_reading)),
-                    verdict(k.verdict),
-                    est(k.ours.as_ref()),
-                    md(&k.why),
-                ],
-            );
+    fn facts(&mut self, rows: &[(&str, Cell<'_>)]) {
+        for (name, value) in rows {
+            self.h.push_str(&format!("- {name}: {}\n", cell(value)));
         }
-        let n: usize = c.conditions.iter().map(|k| k.checks.len()).sum();
-        h.push_str(&format!(
-            "\n<details>\n<summary>Every check ({n})</summary>\n\n"
+        self.h.push('\n');
+    }
+
+    fn checks(&mut self, n: usize) {
+        self.h.push_str(&format!(
+            "<details>\n<summary>Every check ({n})</summary>\n\n"
         ));
-        for k in &c.conditions {
-            h.push_str(&format!(
-                "##### {} — {}\n\n",
-                md(&k.label),
-                verdict(k.verdict)
-            ));
-            if k.checks.is_empty() {
-                h.push_str("No checks.\n\n");
-                continue;
-            }
-            header(h, &["Check", "Paper", "Ours", "Rule", "Outcome", "Note"]);
-            for ch in &k.checks {
-                row(
-                    h,
-                    &[
-                        md(&ch.label),
-                        md(&f::opt_num(ch.paper_value)),
-                        est(ch.ours.as_ref()),
-                        md(&ch.rule),
-                        md(&f::outcome_name(ch.outcome).replace('_', " ")),
-                        md(&ch.note),
-                    ],
-                );
-            }
-            h.push('\n');
-        }
-        h.push_str("</details>\n\n");
     }
-    for name in &c.figures {
-        let title = r
-            .figures
-            .iter()
-            .find(|fig| &fig.name == name)
-            .map_or(name.as_str(), |fig| fig.title.as_str());
-        image(h, name, title);
+
+    fn end_checks(&mut self) {
+        self.h.push_str("</details>\n\n");
+    }
+
+    fn figure(&mut self, name: &str, title: &str) {
+        if !super::figure::is_stem(name) {
+            // Not drawable under that name (write_report refuses it); named, not linked.
+            self.h.push_str(&format!("(figure {})\n\n", md_code(name)));
+            return;
+        }
+        self.h
+            .push_str(&format!("![{}]({FIGURES_DIR}/{name}.svg)\n\n", md(title)));
+    }
+
+    fn end_claim(&mut self) {}
+
+    fn footer(&mut self) {
+        self.h.push_str(&format!(
+            "---\n\nWritten by posture-io {} from the study's results; the same numbers are in `results.json`, the figures in `{FIGURES_DIR}/`.\n",
+            env!("CARGO_PKG_VERSION")
+        ));
     }
 }

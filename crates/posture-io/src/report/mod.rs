@@ -19,6 +19,7 @@
 //! the schema allows `null` for every number of an estimate), so such a file is read back by
 //! a JSON reader but not as a `ReproReport`, whose numbers are plain `f64`.
 
+mod content;
 pub mod figure;
 pub mod format;
 mod html;
