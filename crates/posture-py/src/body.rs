@@ -146,14 +146,23 @@ impl PyBody {
         )
     }
 
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let py = slf.py();
-        let ctor = slf.get_type().getattr("from_toml")?;
-        let args = PyTuple::new(py, [slf.get().inner.to_toml_string()])?;
-        Ok((ctor, args))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<TomlReduce<'py>> {
+        reduce_via_toml(slf, slf.get().inner.to_toml_string())
     }
+}
+
+/// What `__reduce__` returns for a class that pickles as its TOML.
+pub type TomlReduce<'py> = (Bound<'py, PyAny>, Bound<'py, PyTuple>);
+
+/// `(type(obj).from_toml, (toml,))`: the `__reduce__` of a class (`Body`, `Scenario`) whose
+/// pickle is its TOML `toml`, read back by its own `from_toml`.
+pub fn reduce_via_toml<'py, T: pyo3::PyClass>(
+    slf: &Bound<'py, T>,
+    toml: String,
+) -> PyResult<TomlReduce<'py>> {
+    let ctor = slf.as_any().get_type().getattr("from_toml")?;
+    let args = PyTuple::new(slf.py(), [toml])?;
+    Ok((ctor, args))
 }
 
 /// A body argument: a `Body`, a preset name, or `None` (the default `li2012`).

@@ -19,6 +19,14 @@ fn discrete_nd(body: &Body, dt: f64) -> PyResult<(DiscreteModel, Units)> {
     DiscreteModel::dimensionless(body, dt).map_err(model_err)
 }
 
+/// The dimensionless ZOH model at `dt` (s) of a body argument (a `Body`, a preset name or
+/// `None`, as [`body_arg`] takes it).
+fn body_model(body: Option<&Bound<'_, PyAny>>, dt: f64) -> PyResult<DiscreteModel> {
+    let body = body_arg(body)?;
+    let (model, _) = discrete_nd(&body, dt)?;
+    Ok(model)
+}
+
 /// The library's LQR design of the dimensionless discrete model.
 fn lqr_design(
     model: &DiscreteModel,
@@ -79,8 +87,7 @@ pub fn lqr<'py>(
     sensory_delay: Option<f64>,
     motor_delay: Option<f64>,
 ) -> PyResult<LqrTriple<'py>> {
-    let body = body_arg(body)?;
-    let (model, _) = discrete_nd(&body, dt)?;
+    let model = body_model(body, dt)?;
     if sensory_delay.is_none() && motor_delay.is_none() {
         let d = py.allow_threads(|| lqr_design(&model, q, r1, r2))?;
         return Ok((
@@ -134,8 +141,7 @@ pub fn augmented_system<'py>(
     sensory_delay: f64,
     motor_delay: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let body = body_arg(body)?;
-    let (model, _) = discrete_nd(&body, dt)?;
+    let model = body_model(body, dt)?;
     let delays = DelaySteps::from_seconds(sensory_delay, motor_delay, dt).map_err(model_err)?;
     let sys = delays.augment_checked(&model).map_err(model_err)?;
     let d = PyDict::new(py);

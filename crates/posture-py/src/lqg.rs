@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::{complex, matrix, to_py};
 use crate::errors::sim_err;
-use crate::scenario::{overrides, PyScenario};
+use crate::scenario::scenario_arg_or;
 
 /// The second paper's LQG design (Mihelj, Munih & Ponikvar 2003) of a scenario: regulator
 /// from the CARE with cross term on the dimensionless extended plant (pendulum, activation,
@@ -44,11 +44,7 @@ pub fn lqg<'py>(
     scenario: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let base = match scenario {
-        Some(s) if !s.is_none() => s.downcast::<PyScenario>()?.get().inner.clone(),
-        _ => posture_sim::lqg::mihelj2003(),
-    };
-    let s = overrides(kwargs)?.applied_to(base).map_err(sim_err)?;
+    let s = scenario_arg_or(scenario, kwargs, posture_sim::lqg::mihelj2003)?;
     let d = py
         .allow_threads(|| posture_sim::lqg::design(&s))
         .map_err(sim_err)?;

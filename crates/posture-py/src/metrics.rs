@@ -2,7 +2,7 @@
 
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
 use posture_metrics::{
-    self as metrics, SdfCurve, SdfFitOptions, SdfRegions, DEFAULT_MIN_POINTS_PER_REGION,
+    self as metrics, SdfCurve, SdfFit, SdfFitOptions, SdfRegions, DEFAULT_MIN_POINTS_PER_REGION,
 };
 use pyo3::prelude::*;
 
@@ -136,10 +136,6 @@ pub fn fit_sdf<'py>(
     breakpoint_max: Option<f64>,
     min_points_per_region: i64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let curve = SdfCurve {
-        lags_s: series(&lags_s),
-        msd_mm2: series(&msd_mm2),
-    };
     let options = SdfFitOptions {
         fit_min_lag_s: fit_min_lag,
         fit_max_lag_s: fit_max_lag,
@@ -151,10 +147,9 @@ pub fn fit_sdf<'py>(
             "an integer >= 2",
         )?,
     };
-    let fit = py
-        .allow_threads(|| metrics::fit_sdf(&curve, &options))
-        .map_err(metrics_err)?;
-    to_py(py, &fit)
+    fit_curve(py, &lags_s, &msd_mm2, |curve| {
+        metrics::fit_sdf(curve, &options)
+    })
 }
 
 /// The classic Collins & De Luca (1993) two-region fit of a stabilogram diffusion function: one
@@ -191,18 +186,29 @@ pub fn fit_sdf_regions<'py>(
     long_min: f64,
     long_max: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let curve = SdfCurve {
-        lags_s: series(&lags_s),
-        msd_mm2: series(&msd_mm2),
-    };
     let regions = SdfRegions {
         short_min_s: short_min,
         short_max_s: short_max,
         long_min_s: long_min,
         long_max_s: long_max,
     };
-    let fit = py
-        .allow_threads(|| metrics::fit_sdf_regions(&curve, &regions))
-        .map_err(metrics_err)?;
+    fit_curve(py, &lags_s, &msd_mm2, |curve| {
+        metrics::fit_sdf_regions(curve, &regions)
+    })
+}
+
+/// The SDF curve of the user's arrays `(lags_s, msd_mm2)` fitted by `fit` with the GIL
+/// released, as the dict of the fit (the keys of :func:`fit_sdf`).
+fn fit_curve<'py>(
+    py: Python<'py>,
+    lags_s: &PyArrayLike1<'py, f64, AllowTypeChange>,
+    msd_mm2: &PyArrayLike1<'py, f64, AllowTypeChange>,
+    fit: impl Send + FnOnce(&SdfCurve) -> metrics::Result<SdfFit>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let curve = SdfCurve {
+        lags_s: series(lags_s),
+        msd_mm2: series(msd_mm2),
+    };
+    let fit = py.allow_threads(|| fit(&curve)).map_err(metrics_err)?;
     to_py(py, &fit)
 }

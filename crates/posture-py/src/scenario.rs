@@ -4,10 +4,10 @@ use numpy::{AllowTypeChange, PyArrayLike1};
 use posture_sim::{Overrides, Scenario};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyDict;
 use serde::Serialize;
 
-use crate::body::{body_arg, PyBody};
+use crate::body::{body_arg, reduce_via_toml, PyBody, TomlReduce};
 use crate::convert::{state4, to_py};
 use crate::errors::{internal, invalid, sim_err};
 
@@ -351,13 +351,8 @@ impl PyScenario {
         )
     }
 
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let py = slf.py();
-        let ctor = slf.get_type().getattr("from_toml")?;
-        let args = PyTuple::new(py, [slf.get().inner.to_toml_string()])?;
-        Ok((ctor, args))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<TomlReduce<'py>> {
+        reduce_via_toml(slf, slf.get().inner.to_toml_string())
     }
 }
 
@@ -366,9 +361,19 @@ pub fn scenario_arg(
     scenario: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Scenario> {
+    scenario_arg_or(scenario, kwargs, Scenario::default)
+}
+
+/// A scenario argument: a `Scenario`, or `None` for the scenario `default` makes, with the
+/// keyword overrides applied and the result validated.
+pub fn scenario_arg_or(
+    scenario: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    default: impl FnOnce() -> Scenario,
+) -> PyResult<Scenario> {
     let base = match scenario {
         Some(s) if !s.is_none() => s.downcast::<PyScenario>()?.get().inner.clone(),
-        _ => Scenario::default(),
+        _ => default(),
     };
     overrides(kwargs)?.applied_to(base).map_err(sim_err)
 }

@@ -58,3 +58,29 @@ def cli():
         return json.loads(p.stdout)
 
     return run
+
+
+# The per-step arrays of a SimulationResult (attribute names; `read_mcap` returns the same keys).
+RESULT_ARRAYS = (
+    "t",
+    "state",
+    "angles",
+    "rates",
+    "estimate",
+    "measurement",
+    "commands",
+    "torques",
+    "cop",
+    "cop_linear",
+    "process_noise",
+    "sensor_noise",
+    "solver_iterations",
+    "solver_fell_back",
+)
+
+
+@pytest.fixture(scope="session")
+def result_arrays() -> tuple[str, ...]:
+    """The names of the per-step arrays of a `SimulationResult` (also the array keys of
+    `read_mcap`), for the tests that compare two results array by array."""
+    return RESULT_ARRAYS

@@ -11,33 +11,16 @@ import posture
 # The NQR with white state noise (the solver columns are the NQR's).
 SHORT = dict(duration=2.0, dt=0.01, horizon=1.0, noise=0.02, controller="nqr", noise_input="state")
 
-ARRAYS = [
-    "t",
-    "state",
-    "angles",
-    "rates",
-    "estimate",
-    "measurement",
-    "commands",
-    "torques",
-    "cop",
-    "cop_linear",
-    "process_noise",
-    "sensor_noise",
-    "solver_iterations",
-    "solver_fell_back",
-]
-
 FIGURES = ["cop.svg", "angles.svg", "torques.svg", "sdf.svg"]
 
 
-def test_write_then_read_gives_back_the_result(tmp_path):
+def test_write_then_read_gives_back_the_result(tmp_path, result_arrays):
     r = posture.simulate(**SHORT, seed=3)
     path = tmp_path / "run.mcap"
     assert posture.write_mcap(r, path) is None
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap"], "no temporary file left"
     d = posture.read_mcap(str(path))
-    for name in ARRAYS:
+    for name in result_arrays:
         a, b = d[name], getattr(r, name)
         assert a.shape == b.shape and a.dtype == b.dtype, name
         np.testing.assert_array_equal(a, b, err_msg=name)

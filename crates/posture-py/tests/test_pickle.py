@@ -10,24 +10,6 @@ import pytest
 
 import posture
 
-_ARRAYS = (
-    "t",
-    "state",
-    "angles",
-    "rates",
-    "estimate",
-    "measurement",
-    "commands",
-    "torques",
-    "cop",
-    "cop_linear",
-    "process_noise",
-    "sensor_noise",
-    "solver_iterations",
-    "solver_fell_back",
-)
-
-
 def _roundtrip(x):
     return pickle.loads(pickle.dumps(x, protocol=pickle.HIGHEST_PROTOCOL))
 
@@ -59,11 +41,11 @@ def test_body_and_scenario():
     assert _roundtrip(s.replace(seed=8)) != s
 
 
-def test_simulation_result(run):
+def test_simulation_result(run, result_arrays):
     r = _roundtrip(run)
     assert type(r) is posture.SimulationResult
     assert r == run
-    for name in _ARRAYS:
+    for name in result_arrays:
         a, b = getattr(r, name), getattr(run, name)
         assert a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b), name
     assert r.scenario == run.scenario

@@ -20,22 +20,6 @@ import pytest
 
 import posture
 
-_ARRAYS = (
-    "t",
-    "state",
-    "estimate",
-    "measurement",
-    "commands",
-    "torques",
-    "cop",
-    "cop_linear",
-    "process_noise",
-    "sensor_noise",
-    "solver_iterations",
-    "solver_fell_back",
-)
-
-
 def _scenarios(n: int) -> list[posture.Scenario]:
     """Short runs with different seeds, noise levels and both controllers."""
     return [
@@ -49,11 +33,12 @@ def _scenarios(n: int) -> list[posture.Scenario]:
     ]
 
 
-def _same_run(a, b) -> None:
-    """Equal results bit for bit (the solver's wall-clock timings aside)."""
+def _same_run(a, b, arrays) -> None:
+    """Equal results bit for bit (the solver's wall-clock timings aside), `arrays` (the
+    `result_arrays` fixture) compared byte for byte."""
     assert type(a) is type(b)
     assert a.scenario == b.scenario
-    for name in _ARRAYS:
+    for name in arrays:
         x, y = getattr(a, name), getattr(b, name)
         assert x.dtype == y.dtype and x.shape == y.shape, name
         assert x.tobytes() == y.tobytes(), name
@@ -113,13 +98,13 @@ def test_dask_is_an_optional_extra():
     assert base and not any("dask" in r or "distributed" in r for r in base), base
 
 
-def test_local_sweep_equals_simulate_many():
+def test_local_sweep_equals_simulate_many(result_arrays):
     scs = _scenarios(12)
     serial = posture.simulate_many(scs, threads=1)
     got = posture.sweep(scs, progress=False)
     assert len(got) == len(scs)
     for a, b in zip(got, serial):
-        _same_run(a, b)
+        _same_run(a, b, result_arrays)
 
 
 def test_local_sweep_empty_and_types():
@@ -199,13 +184,13 @@ def client():
         cluster.close()
 
 
-def test_dask_sweep_equals_serial_bit_for_bit(client):
+def test_dask_sweep_equals_serial_bit_for_bit(client, result_arrays):
     scs = _scenarios(40)
     serial = posture.simulate_many(scs, threads=1)
     got = posture.sweep(scs, client=client, progress=False)
     assert [r.scenario.seed for r in got] == list(range(40))
     for a, b in zip(got, serial):
-        _same_run(a, b)
+        _same_run(a, b, result_arrays)
     # Both workers took part.
     assert len(client.scheduler_info()["workers"]) == 2
 
