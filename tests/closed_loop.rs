@@ -1,10 +1,10 @@
 //! End-to-end tests of the closed loop (plant + noise + delays + estimator + controller).
 
 use posture::sim::{
-    simulate, BaseOfSupport, ControllerKind, EstimatorKind, Overrides, PlantKind, Scenario,
+    simulate, BaseOfSupport, ControllerKind, EstimatorKind, Overrides, PlantKind, RunSummary,
+    Scenario, Trajectory,
 };
 
-/// `s` with the overrides applied (validated).
 /// The scenario these tests were written for: the default young adult's body, delays and
 /// plant with the NQR (q = 10) and white state noise, as the first paper defines its noise (the
 /// default itself now has the LQR and band-limited motor noise fitted to recordings).
@@ -19,6 +19,7 @@ fn state_noise_base() -> Scenario {
     }
 }
 
+/// `s` with the overrides applied (validated).
 fn with(s: Scenario, o: Overrides) -> Scenario {
     o.applied_to(s).unwrap()
 }
@@ -39,6 +40,21 @@ fn base(controller: ControllerKind, delay: f64) -> Scenario {
             ..Default::default()
         },
     )
+}
+
+/// Simulate `s`, asserting that the body stood (`what` names the case in the message).
+fn simulate_standing(s: &Scenario, what: &str) -> (RunSummary, Trajectory) {
+    let (summary, traj) = simulate(s).unwrap();
+    assert!(!summary.fell, "{what}: {:?}", summary.fall_reason);
+    (summary, traj)
+}
+
+/// The largest |theta1| or |theta2| of a run, rad.
+fn max_abs_angle(traj: &Trajectory) -> f64 {
+    traj.state
+        .iter()
+        .map(|x| x[0].abs().max(x[1].abs()))
+        .fold(0.0, f64::max)
 }
 
 /// "Bounded" means no angle ever exceeds 0.2 rad (11.5°), where the small-angle model stops
@@ -76,18 +92,9 @@ fn lqr_and_nqr_stabilize_the_default_body_for_delays_0p1_to_0p3() {
                     ..Default::default()
                 },
             );
-            let (summary, traj) = simulate(&s).unwrap();
-            assert!(
-                !summary.fell,
-                "{controller:?} delay {delay}: {:?}",
-                summary.fall_reason
-            );
+            let (summary, traj) = simulate_standing(&s, &format!("{controller:?} delay {delay}"));
             assert_eq!(summary.steps, 2000);
-            let worst = traj
-                .state
-                .iter()
-                .map(|x| x[0].abs().max(x[1].abs()))
-                .fold(0.0, f64::max);
+            let worst = max_abs_angle(&traj);
             assert!(
                 worst < BOUND_RAD,
                 "{controller:?} delay {delay}: max |angle| {worst}"
@@ -113,17 +120,8 @@ fn lqr_and_nqr_keep_the_noisy_linear_plant_bounded_for_delays_0p1_to_0p3() {
                 },
             );
             s.noise.sigma = 0.5f64.to_radians() / prediction_error_std(&s);
-            let (summary, traj) = simulate(&s).unwrap();
-            assert!(
-                !summary.fell,
-                "{controller:?} delay {delay}: {:?}",
-                summary.fall_reason
-            );
-            let worst = traj
-                .state
-                .iter()
-                .map(|x| x[0].abs().max(x[1].abs()))
-                .fold(0.0, f64::max);
+            let (summary, traj) = simulate_standing(&s, &format!("{controller:?} delay {delay}"));
+            let worst = max_abs_angle(&traj);
             assert!(
                 worst < BOUND_RAD,
                 "{controller:?} delay {delay} noise {}: max |angle| {worst}",
@@ -215,12 +213,7 @@ fn an_initial_lean_decays() {
                     ..Default::default()
                 },
             );
-            let (summary, traj) = simulate(&s).unwrap();
-            assert!(
-                !summary.fell,
-                "{controller:?}/{plant:?}: {:?}",
-                summary.fall_reason
-            );
+            let (_, traj) = simulate_standing(&s, &format!("{controller:?}/{plant:?}"));
             let last = traj.state.last().unwrap();
             // The quartic cost barely charges small COP deviations (its dead zone), so the NQR
             // returns to upright more slowly than the LQR; both must have removed most of the

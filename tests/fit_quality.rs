@@ -9,10 +9,10 @@
 //! the bounds the fitted default does meet against regressions (the earlier white-state-noise
 //! default swayed 12 times too fast).
 
-use std::path::{Path, PathBuf};
+mod common;
 
-use posture::io::forceplate::read_bds;
-use posture::sim::fit::{recorded_features, scenario_features, FeatureStats, RecordedTrial};
+use common::{bds_dir, bds_trials};
+use posture::sim::fit::{recorded_features, scenario_features, FeatureStats};
 use posture::sim::Scenario;
 
 /// The fitted trials (eyes open, firm surface; subjects 1 and 12).
@@ -27,36 +27,13 @@ const TRIALS: [&str; 6] = [
 /// Seeds of the simulated side (the 20).
 const SEEDS: usize = 20;
 
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join("BDSinfoCOP-subset.tsv").is_file())
-}
-
 /// (recorded, simulated) feature statistics, or None without the data.
 fn both() -> Option<(FeatureStats, FeatureStats)> {
     let Some(dir) = bds_dir() else {
         println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
         return None;
     };
-    let trials: Vec<RecordedTrial> = TRIALS
-        .iter()
-        .map(|t| {
-            let r = read_bds(&dir.join(t)).unwrap();
-            RecordedTrial {
-                name: t.to_string(),
-                ap_m: r.ap_m,
-                rate_hz: r.rate_hz,
-            }
-        })
-        .collect();
+    let trials = bds_trials(&dir, &TRIALS);
     let lowpass = Some(posture::metrics::BDS_LOWPASS_HZ);
     let rec = recorded_features(&trials, lowpass).unwrap();
     let (sim, _, falls) = scenario_features(&Scenario::default(), SEEDS, 0, lowpass).unwrap();

@@ -1,43 +1,17 @@
 //! The reproduction study as a whole: every claim the issue names is present with a verdict,
 //! and the claims set beside the shared recordings are judged from them.
 
-use std::path::{Path, PathBuf};
+mod common;
 
-use posture::io::forceplate::read_bds;
-use posture::sim::fit::RecordedTrial;
+use common::{bds_dir, bds_trials};
 use posture::sim::reproduce::{
     reproduce, PaperSelection, RecordedSubject, ReproSettings, Verdict, CLAIM_IDS,
 };
 
-fn bds_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("POSTURE_BDS_DIR") {
-        return Some(PathBuf::from(d));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    [
-        root.join("../shared/data/bds"),
-        root.join("shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|p| p.join("BDS00001.txt").exists())
-}
-
 /// Subject 1's and subject 12's eyes-open, firm-surface trials.
 fn subjects() -> Vec<RecordedSubject> {
     let dir = bds_dir().expect("the shared recordings (set POSTURE_BDS_DIR)");
-    let load = |names: &[&str]| -> Vec<RecordedTrial> {
-        names
-            .iter()
-            .map(|n| {
-                let r = read_bds(&dir.join(n)).expect("a BDS trial");
-                RecordedTrial {
-                    name: n.to_string(),
-                    ap_m: r.ap_m,
-                    rate_hz: r.rate_hz,
-                }
-            })
-            .collect()
-    };
+    let load = |names: &[&str]| bds_trials(&dir, names);
     vec![
         RecordedSubject {
             label: "BDS subject 1".into(),

@@ -98,16 +98,7 @@ fn par_map<T: Send>(
     use rayon::prelude::*;
     crate::limits::check_threads("threads", threads as u64)?;
     let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| {
-            SimError::invalid(
-                "threads",
-                threads,
-                format!("a thread count the system can start ({e})"),
-            )
-        })?;
+    let pool = thread_pool(threads)?;
     pool.install(|| {
         let out: Result<Vec<Option<T>>> = scenarios
             .par_iter()
@@ -122,6 +113,21 @@ fn par_map<T: Send>(
             .collect();
         Ok(out?.into_iter().flatten().collect())
     })
+}
+
+/// A rayon pool of `threads` workers (0: one per core); an invalid `threads` when the system
+/// cannot start it.
+pub(crate) fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            SimError::invalid(
+                "threads",
+                threads,
+                format!("a thread count the system can start ({e})"),
+            )
+        })
 }
 
 /// Mean and (sample) standard deviation of each scalar metric over an ensemble, with the

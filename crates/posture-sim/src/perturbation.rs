@@ -116,39 +116,29 @@ impl PerturbationChannel {
     }
 }
 
-fn names<T: Copy>(all: &[T], f: impl Fn(T) -> &'static str) -> String {
-    all.iter().map(|&x| f(x)).collect::<Vec<_>>().join(", ")
+/// The one of `all` whose name (`name`) is `s` (trimmed); else an invalid `what` that lists
+/// the names.
+fn parse_named<T: Copy>(s: &str, what: &str, all: &[T], name: fn(T) -> &'static str) -> Result<T> {
+    all.iter()
+        .copied()
+        .find(|&k| name(k) == s.trim())
+        .ok_or_else(|| {
+            let names = all.iter().map(|&x| name(x)).collect::<Vec<_>>().join(", ");
+            SimError::invalid(what, s, format!("one of {names}"))
+        })
 }
 
 impl FromStr for PerturbationKind {
     type Err = SimError;
     fn from_str(s: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == s.trim())
-            .ok_or_else(|| {
-                SimError::invalid(
-                    "perturbation kind",
-                    s,
-                    format!("one of {}", names(&Self::ALL, Self::name)),
-                )
-            })
+        parse_named(s, "perturbation kind", &Self::ALL, Self::name)
     }
 }
 
 impl FromStr for PerturbationChannel {
     type Err = SimError;
     fn from_str(s: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == s.trim())
-            .ok_or_else(|| {
-                SimError::invalid(
-                    "perturbation channel",
-                    s,
-                    format!("one of {}", names(&Self::ALL, Self::name)),
-                )
-            })
+        parse_named(s, "perturbation channel", &Self::ALL, Self::name)
     }
 }
 
@@ -360,6 +350,30 @@ mod tests {
 
     fn p(text: &str) -> Perturbation {
         text.parse().unwrap()
+    }
+
+    #[test]
+    fn kinds_and_channels_parse_by_name_and_list_the_names_otherwise() {
+        for k in PerturbationKind::ALL {
+            assert_eq!(format!(" {} ", k.name()).parse::<PerturbationKind>(), Ok(k));
+        }
+        for c in PerturbationChannel::ALL {
+            assert_eq!(
+                format!(" {} ", c.name()).parse::<PerturbationChannel>(),
+                Ok(c)
+            );
+        }
+        assert_eq!(
+            "Pulse".parse::<PerturbationKind>().unwrap_err().to_string(),
+            "invalid perturbation kind = Pulse: one of pulse, step, ramp, sine"
+        );
+        assert_eq!(
+            "knee"
+                .parse::<PerturbationChannel>()
+                .unwrap_err()
+                .to_string(),
+            "invalid perturbation channel = knee: one of ankle, hip, platform"
+        );
     }
 
     #[test]

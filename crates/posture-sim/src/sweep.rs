@@ -166,16 +166,7 @@ pub fn run_sweep(
     use rayon::prelude::*;
     base.validate()?;
     spec.validate(base.timing.dt_s)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| {
-            SimError::invalid(
-                "threads",
-                threads,
-                format!("a thread count the system can start ({e})"),
-            )
-        })?;
+    let pool = crate::ensemble::thread_pool(threads)?;
     let magnitudes = spec.ordered_magnitudes();
     let per_controller: Vec<Result<(Vec<SweepRow>, Vec<SweepTrace>)>> = pool.install(|| {
         spec.controllers

@@ -1,23 +1,12 @@
 //! The first paper's reproduction claims (quick study, no recordings).
 
-use posture_sim::reproduce::{reproduce, PaperSelection, ReproReport, ReproSettings, Verdict};
+use posture_sim::reproduce::{
+    reproduce, PaperSelection, ReproReport, ReproSettings, Verdict, CLAIM_IDS,
+};
 
 fn quick(settings: ReproSettings) -> ReproReport {
     reproduce(&settings, &[], &|_, _| {}, None).expect("study runs")
 }
-
-const IDS: [&str; 10] = [
-    "li2012.table_magnitudes",
-    "li2012.ankle_exceeds_hip_small_noise",
-    "li2012.nqr_hip_exceeds_ankle_large_noise",
-    "li2012.lqr_ankle_exceeds_hip_always",
-    "li2012.nqr_less_energy",
-    "li2012.stands_with_delays",
-    "li2012.sdf_two_regions",
-    "li2012.sdf_delay_effect",
-    "li2012.fig9_fit",
-    "li2012.size_dependent_strategy",
-];
 
 #[test]
 fn every_claim_has_a_verdict_from_its_numbers() {
@@ -28,7 +17,13 @@ fn every_claim_has_a_verdict_from_its_numbers() {
         ..ReproSettings::default()
     });
     eprintln!("{} runs in {:.1} s", r.runs, t0.elapsed().as_secs_f64());
-    for id in IDS {
+    // The first paper's claims: those of the library's one list under `li2012.`.
+    let ids: Vec<&str> = CLAIM_IDS
+        .into_iter()
+        .filter(|id| id.starts_with("li2012."))
+        .collect();
+    assert_eq!(ids.len(), 10, "{ids:?}");
+    for id in ids {
         let c = r
             .claims
             .iter()

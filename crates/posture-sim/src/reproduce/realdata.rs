@@ -155,6 +155,28 @@ fn comparison_panel(
     }
 }
 
+/// The claim `id` of `paper` (stating `statement`) when no recordings were given: one
+/// condition, `body` under `reading` with our number `ours` and one not-testable check of
+/// `what`; no figures.
+fn without_recordings(
+    (id, paper, statement): (&str, &str, &str),
+    body: &str,
+    reading: DelayReading,
+    ours: Option<Estimate>,
+    what: &str,
+) -> (Claim, Vec<Figure>) {
+    let c = ConditionResult::from_checks(
+        body,
+        reading,
+        "no recordings",
+        ours,
+        "No recordings were given (posture-cli reproduce --recordings DIR).",
+        vec![Check::not_testable(what, "no recordings were given")],
+    );
+    let claim = Claim::from_conditions(id, paper, statement, json!(null), vec![c], "");
+    (claim, Vec::new())
+}
+
 /// Plan `realdata.default_scenario`.
 pub fn plan<'a>(ctx: &Context<'_>, study: &mut Study) -> Result<Vec<Pending<'a>>> {
     if !ctx.settings.wants("realdata.default_scenario") {
@@ -199,26 +221,13 @@ fn default_scenario(
         the shared recordings of two young adults (eyes open, firm surface): AP RMS, mean speed, \
         mean frequency, the SDF's critical point, and the joint-angle SDs. Ours: the AP RMS, mm.";
     if ctx.recordings.is_empty() {
-        let c = ConditionResult::from_checks(
+        return Ok(without_recordings(
+            ("realdata.default_scenario", "realdata", statement),
             "winter",
             DelayReading::NotApplicable,
-            "no recordings",
             est(&|x| Some(x.rms_mm)),
-            "No recordings were given (posture-cli reproduce --recordings DIR).",
-            vec![Check::not_testable(
-                "every metric",
-                "no recordings were given",
-            )],
-        );
-        let claim = Claim::from_conditions(
-            "realdata.default_scenario",
-            "realdata",
-            statement,
-            json!(null),
-            vec![c],
-            "",
-        );
-        return Ok((claim, Vec::new()));
+            "every metric",
+        ));
     }
     let mut conditions = Vec::new();
     let mut panels = Vec::new();
@@ -327,26 +336,13 @@ pub(crate) fn fig9_fit(
         every lag).";
     let th = ctx.settings.thresholds.sdf_match_factor.ln();
     let Some(subject) = ctx.recordings.first() else {
-        let c = ConditionResult::from_checks(
+        return Ok(without_recordings(
+            ("li2012.fig9_fit", "li2012", statement),
             "li2012",
             DelayReading::EachWay,
-            "no recordings",
             None,
-            "No recordings were given (posture-cli reproduce --recordings DIR).",
-            vec![Check::not_testable(
-                "SDF distance",
-                "no recordings were given",
-            )],
-        );
-        let claim = Claim::from_conditions(
-            "li2012.fig9_fit",
-            "li2012",
-            statement,
-            json!(null),
-            vec![c],
-            "",
-        );
-        return Ok((claim, Vec::new()));
+            "SDF distance",
+        ));
     };
     let rec = recorded(&subject.trials)?;
     let rec_grid = mean_grid(&rec);

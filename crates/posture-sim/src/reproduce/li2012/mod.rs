@@ -26,7 +26,7 @@ use posture_model::Body;
 
 use super::realdata;
 use super::verdict::{Check, Outcome};
-use super::{Context, DelayReading, Pending, RunId, RunResult, Study};
+use super::{ConditionResult, Context, DelayReading, Estimate, Pending, RunId, RunResult, Study};
 use crate::error::Result;
 use crate::floor::predictability_floor;
 use crate::perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
@@ -80,6 +80,24 @@ impl LiCondition {
             LiBody::Printed => "li2012",
             LiBody::Realistic => "winter",
         }
+    }
+
+    /// The result of this condition from its checks: its body, delay reading and label, with
+    /// our headline number `ours` and the explanation `why`.
+    fn result(
+        self,
+        ours: Option<Estimate>,
+        why: impl AsRef<str>,
+        checks: Vec<Check>,
+    ) -> ConditionResult {
+        ConditionResult::from_checks(
+            self.body_name(),
+            self.reading,
+            self.label(),
+            ours,
+            why,
+            checks,
+        )
     }
 
     /// The condition in a few words (`printed body, d each way`); the report's explanation

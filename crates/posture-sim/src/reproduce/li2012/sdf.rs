@@ -8,7 +8,7 @@ use crate::reproduce::figure::{Figure, Panel, Series, SeriesStyle};
 use crate::reproduce::realdata;
 use crate::reproduce::stats::Estimate;
 use crate::reproduce::verdict::Check;
-use crate::reproduce::{Claim, ConditionResult, Context, RunId, RunResult, Runs};
+use crate::reproduce::{Claim, Context, RunId, RunResult, Runs};
 
 /// Whether a run's SDF has two regions: a Collins-De Luca fit whose short-term slope exceeds
 /// the long-term one.
@@ -96,11 +96,8 @@ pub(super) fn sdf_two_regions(
             columns: 2,
             panels,
         });
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
-            Some(Estimate::proportion(yes_all, n_all)),
+        conditions.push(c.result(
+                        Some(Estimate::proportion(yes_all, n_all)),
             "As the paper ran it: linear plant, base of support ignored; a run that diverged has no SDF.",
             checks,
         ));
@@ -236,10 +233,7 @@ pub(super) fn sdf_delay_effect(
         }
         panels.push(p_slope);
         panels.push(p_corner);
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
+        conditions.push(c.result(
             headline,
             "Paired by seed index between adjacent delays of a row.",
             checks,

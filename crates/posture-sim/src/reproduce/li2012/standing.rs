@@ -108,11 +108,8 @@ pub(super) fn stands(
         }
         frac_panel.series.push(s_frac);
         floor_panel.series.push(s_floor);
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
-            Some(Estimate::proportion(stood_all, n_all)),
+        conditions.push(c.result(
+                        Some(Estimate::proportion(stood_all, n_all)),
             "Two checks per delay: standing with the base of support checked on the paper's linear plant (a COP off the foot is a fall), and bounded angles with it ignored, as the paper's linear model ran (only a divergence past pi ends a run). Ours: the fraction standing with the base of support checked.",
             checks,
         ));

@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::reproduce::figure::{Figure, Panel, RefLine, Series, SeriesStyle};
 use crate::reproduce::stats::Estimate;
 use crate::reproduce::verdict::{switch_check, Check};
-use crate::reproduce::{Claim, ConditionResult, Context, RunId, RunResult, Runs};
+use crate::reproduce::{Claim, Context, RunId, RunResult, Runs};
 
 /// One controller's sweep under one condition: the magnitudes (N m) and their runs.
 pub(super) type SweepRow = (LiCondition, ControllerKind, Vec<(f64, RunId)>);
@@ -96,11 +96,8 @@ pub(super) fn size_strategy(
             );
         }
         panels.push(panel);
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
-            headline,
+        conditions.push(c.result(
+                        headline,
             "Noise-free ankle-torque pulses (deterministic: one run per magnitude), base of support checked; the sweep stops at the first fall.",
             checks,
         ));

@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::reproduce::figure::{Figure, Panel, RefLine, Series, SeriesStyle};
 use crate::reproduce::stats::Estimate;
 use crate::reproduce::verdict::Check;
-use crate::reproduce::{Claim, ConditionResult, Context, RunId, RunResult, Runs};
+use crate::reproduce::{Claim, Context, RunId, RunResult, Runs};
 
 pub(super) type TablePlan = [(LiCondition, usize, Vec<RunId>)];
 
@@ -178,14 +178,7 @@ pub(super) fn table_magnitudes(
             x_ticks: ticks,
             ..Panel::default()
         });
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
-            ours,
-            why,
-            checks,
-        ));
+        conditions.push(c.result(ours, why, checks));
     }
     let name = "li2012_table_magnitudes".to_string();
     let mut claim = Claim::from_conditions(
@@ -255,29 +248,32 @@ pub(crate) fn paper_lqr_linearity() -> String {
     )
 }
 
-/// The geometric mean of positive ratios, in words (`n/a` when there is none).
-fn geo(ratios: &[f64]) -> String {
+/// The positive finite ratios among `ratios` and their geometric mean; `None` when there is
+/// none.
+fn positive_geomean(ratios: &[f64]) -> Option<(Vec<f64>, f64)> {
     let pos: Vec<f64> = ratios
         .iter()
         .copied()
         .filter(|r| *r > 0.0 && r.is_finite())
         .collect();
     if pos.is_empty() {
-        return "n/a".into();
-    }
-    crate::reproduce::sig4((pos.iter().map(|r| r.ln()).sum::<f64>() / pos.len() as f64).exp())
-}
-
-fn geo_words(ratios: &[f64]) -> String {
-    let pos: Vec<f64> = ratios
-        .iter()
-        .copied()
-        .filter(|r| *r > 0.0 && r.is_finite())
-        .collect();
-    if pos.is_empty() {
-        return "none stood".into();
+        return None;
     }
     let g = (pos.iter().map(|r| r.ln()).sum::<f64>() / pos.len() as f64).exp();
+    Some((pos, g))
+}
+
+/// The geometric mean of positive ratios, in words (`n/a` when there is none).
+fn geo(ratios: &[f64]) -> String {
+    positive_geomean(ratios).map_or_else(|| "n/a".into(), |(_, g)| crate::reproduce::sig4(g))
+}
+
+/// The geometric mean of positive ratios with their range, in words (`none stood` when there
+/// is none).
+fn geo_words(ratios: &[f64]) -> String {
+    let Some((pos, g)) = positive_geomean(ratios) else {
+        return "none stood".into();
+    };
     let min = pos.iter().copied().fold(f64::INFINITY, f64::min);
     let max = pos.iter().copied().fold(0.0, f64::max);
     format!("{g:.3} (range {min:.3} to {max:.3})")
@@ -483,14 +479,7 @@ pub(super) fn ordering(
                 label: "threshold".into(),
             },
         ));
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
-            headline,
-            "",
-            checks,
-        ));
+        conditions.push(c.result(headline, "", checks));
     }
     let name = id.replace('.', "_");
     let paper_value = paper_ratios
@@ -584,14 +573,7 @@ pub(super) fn less_energy(
                 label: "equal".into(),
             },
         ));
-        conditions.push(ConditionResult::from_checks(
-            c.body_name(),
-            c.reading,
-            c.label(),
-            headline,
-            "",
-            checks,
-        ));
+        conditions.push(c.result(headline, "", checks));
     }
     let name = "li2012_nqr_less_energy".to_string();
     let mut claim = Claim::from_conditions(

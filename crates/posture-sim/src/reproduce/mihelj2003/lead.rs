@@ -7,7 +7,7 @@ use serde_json::json;
 use crate::closed_loop::{run, Recorder, StepRecord};
 use crate::error::Result;
 use crate::reproduce::{
-    Check, Claim, ConditionResult, Context, Estimate, Figure, Panel, RefLine, Series, SeriesStyle,
+    Check, Claim, Context, Estimate, Figure, Panel, RefLine, Series, SeriesStyle,
 };
 use crate::scenario::Scenario;
 
@@ -176,14 +176,7 @@ pub(super) fn command_leads_torque(ctx: &Context<'_>) -> Result<(Claim, Vec<Figu
             Some(e) => stood.push(format!("{} ({:.3} s)", cond.short(), e.mean)),
             None => fell.push(cond.short()),
         }
-        conditions.push(ConditionResult::from_checks(
-            cond.body,
-            cond.reading,
-            cond.label(),
-            est,
-            why,
-            vec![check],
-        ));
+        conditions.push(cond.result(est, why, vec![check]));
         lag_series.push(Series {
             label: cond.short(),
             x: vec![ci as f64; lags.len()],

@@ -52,7 +52,8 @@ use strategy::plan_strategy;
 
 use posture_model::Body;
 
-use super::{Context, DelayReading, Pending, Runs, Study};
+use super::verdict::Check;
+use super::{ConditionResult, Context, DelayReading, Estimate, Pending, Runs, Study};
 use crate::error::Result;
 use crate::scenario::{Delays, Scenario};
 
@@ -185,6 +186,17 @@ impl Cond {
         s.controller.pade_order = self.pade_order;
         s.controller.activation_tau_s = PAPER_ACTIVATION_TAU_S;
         Ok(s)
+    }
+
+    /// The result of this condition from its checks: its body, delay reading and label, with
+    /// our headline number `ours` and the explanation `why`.
+    fn result(
+        &self,
+        ours: Option<Estimate>,
+        why: impl AsRef<str>,
+        checks: Vec<Check>,
+    ) -> ConditionResult {
+        ConditionResult::from_checks(self.body, self.reading, self.label(), ours, why, checks)
     }
 
     fn label(&self) -> String {

@@ -9,8 +9,7 @@ use posture_mpc::lqg::{LqgDesign, TaggedPole};
 
 use crate::error::Result;
 use crate::reproduce::{
-    Check, Claim, ConditionResult, Context, Estimate, Figure, Outcome, Panel, RefLine, Series,
-    SeriesStyle,
+    Check, Claim, Context, Estimate, Figure, Outcome, Panel, RefLine, Series, SeriesStyle,
 };
 
 pub(super) fn c(re: f64, im: f64) -> Complex<f64> {
@@ -164,14 +163,7 @@ pub(super) fn open_loop_poles(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)>
              give; the pendulum poles are {list} 1/s ({unstable} unstable).",
             d.plant.a.nrows()
         );
-        conditions.push(ConditionResult::from_checks(
-            cond.body,
-            cond.reading,
-            cond.label(),
-            Some(Estimate::exact(worst)),
-            why,
-            checks,
-        ));
+        conditions.push(cond.result(Some(Estimate::exact(worst)), why, checks));
         panels.push(pole_map_panel(
             &format!("{} body, 0.1 s delay", cond.body),
             &ours,
@@ -396,14 +388,7 @@ pub(super) fn only_pendulum_poles_move(ctx: &Context<'_>) -> Result<(Claim, Vec<
                 format!("; but {}.", moved.join("; "))
             }
         );
-        conditions.push(ConditionResult::from_checks(
-            cond.body,
-            cond.reading,
-            cond.label(),
-            Some(Estimate::exact(worst)),
-            why,
-            checks,
-        ));
+        conditions.push(cond.result(Some(Estimate::exact(worst)), why, checks));
         shift_panels.push(Panel {
             title: cond.short(),
             x_label: "open-loop pole (A activation, P Padé), 1/s".into(),
