@@ -1,6 +1,6 @@
 //! Runs a researcher can trust (issue 11): the predictability floor against a Monte Carlo,
 //! no controller below the floor, falls reported as falls, band-limited motor noise whose
-//! effect does not depend on `dt`.
+//! COP RMS does not depend on `dt` (and why the energy still does).
 
 use posture_model::Body;
 use posture_sim::{
@@ -177,10 +177,10 @@ fn the_linear_plant_checks_the_base_of_support_unless_told_not_to() {
 
 /// Band-limited motor noise: the COP RMS does not depend on `dt` (5%, 20 seeds of 120 s).
 ///
-/// The energy `sum |u dphi|` is printed, not asserted: it still changes by about 7% between
-/// dt 0.005 and 0.01 s (8282 against 8905 J here). The first-order low-pass torque is
-/// continuous but rough (an Ornstein-Uhlenbeck process), and the per-step absolute value of
-/// the work resolves its sign changes only to `dt`. A finding, stated in the README.
+/// The energy `sum |u dphi|` is printed, not asserted: it still grows with `dt` (8282 J at
+/// dt 0.005 s against 8905 J at 0.01 s here), because the sampled loop's information delay is
+/// the nominal delay plus about one `dt` (see
+/// [`energy_dt_dependence_is_one_sample_of_extra_delay`]). A finding, stated in the README.
 #[test]
 fn band_limited_torque_noise_gives_the_same_sway_at_every_dt() {
     const REL_TOL: f64 = 0.05;
@@ -219,4 +219,62 @@ fn band_limited_torque_noise_gives_the_same_sway_at_every_dt() {
             "COP rms at dt {dt}: {m:?} vs {reference:?}"
         );
     }
+}
+
+/// Why the energy depends on `dt` (#11 point 4 does not hold for it): a sampled observer learns
+/// the torque that acted during a step only from the next measurement, so the loop's
+/// information delay is the nominal delay plus about one sample. On the default scenario with
+/// a smooth torque noise (`tau` 1 s, whose seed-to-seed spread is small: the standard error of
+/// a 20-seed mean energy is about 1.5%), the energy at dt 0.02 s lies between the energies at
+/// dt 0.005 s with the same delays and with `EXTRA_DELAY_S` more sensory delay, at the delay
+/// that interpolates it linearly `dt 0.02 - 0.005 = 15 ms` apart within a factor of 2
+/// (measured with the CLI, 30 seeds: 145, 180 and 197 J, an interpolated 13.5 ms). The
+/// energy difference is far beyond the 5% the issue asks for.
+#[test]
+fn energy_dt_dependence_is_one_sample_of_extra_delay() {
+    /// Sensory delay added at the fine `dt`, s.
+    const EXTRA_DELAY_S: f64 = 0.02;
+    /// Fine sampling interval, s.
+    const FINE_DT: f64 = 0.005;
+    /// Coarse sampling interval, s.
+    const COARSE_DT: f64 = 0.02;
+    /// Accepted ratio of the interpolated extra delay to `COARSE_DT - FINE_DT`.
+    const RATIO_RANGE: (f64, f64) = (0.5, 2.0);
+    let energy = |dt: f64, extra: f64| -> f64 {
+        let mut e = 0.0;
+        for seed in 0..20 {
+            let s = Overrides {
+                noise_tau: Some(1.0),
+                sensory_delay: Some(0.1 + extra),
+                motor_delay: Some(0.1),
+                dt: Some(dt),
+                duration: Some(120.0),
+                seed: Some(seed),
+                ..Default::default()
+            }
+            .applied_to(Scenario::default())
+            .expect("valid scenario");
+            let r = run(&s, &mut NullRecorder, None).unwrap();
+            assert!(!r.fell, "dt {dt}, extra delay {extra}, seed {seed} fell");
+            e += (r.metrics.ankle.energy_j + r.metrics.hip.energy_j) / 20.0;
+        }
+        e
+    };
+    let fine = energy(FINE_DT, 0.0);
+    let coarse = energy(COARSE_DT, 0.0);
+    let fine_delayed = energy(FINE_DT, EXTRA_DELAY_S);
+    println!(
+        "energy: dt {FINE_DT} {fine:.2} J, dt {COARSE_DT} {coarse:.2} J, \
+         dt {FINE_DT} with {EXTRA_DELAY_S} s more delay {fine_delayed:.2} J"
+    );
+    assert!(
+        fine < coarse && coarse < fine_delayed,
+        "{fine} < {coarse} < {fine_delayed}"
+    );
+    let extra = EXTRA_DELAY_S * (coarse - fine) / (fine_delayed - fine);
+    let ratio = extra / (COARSE_DT - FINE_DT);
+    assert!(
+        ratio > RATIO_RANGE.0 && ratio < RATIO_RANGE.1,
+        "interpolated extra delay {extra} s"
+    );
 }
