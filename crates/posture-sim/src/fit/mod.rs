@@ -1,0 +1,362 @@
+//! Fitting a scenario to force-plate recordings: which controller weight, delay and noise make
+//! the simulated person sway like the recorded one.
+//!
+//! # What is compared
+//!
+//! Only the antero-posterior COP: the model is sagittal. For each recording and each simulated
+//! run the fit computes, from the COP **low-pass filtered** at
+//! [`FitSettings::lowpass_hz`] (default [`posture_metrics::BDS_LOWPASS_HZ`], 10 Hz, because the
+//! Balance Data Set published its COP filtered so; the simulated COP gets the same zero-phase
+//! filter, [`posture_metrics::lowpass_zero_phase`], before anything is computed from it):
+//!
+//! * the stabilogram diffusion function `S(τ)` on [`SDF_GRID_POINTS`] lags spaced evenly in
+//!   `log τ` from [`SDF_GRID_MIN_S`] to [`SDF_GRID_MAX_S`] (log-log interpolation between the
+//!   sampled lags),
+//! * the RMS about the mean `r` and the mean speed `v` (path length over duration).
+//!
+//! Recordings are averaged over trials (the mean `S(τ)`, the mean `r`, the mean `v`); simulated
+//! runs over seeds, with the **same seeds at every evaluation** (common random numbers: the
+//! objective is a deterministic function of the parameters, and the differences between two
+//! parameter sets are not swamped by seed-to-seed noise).
+//!
+//! # The distance
+//!
+//! ```text
+//! J = (1/G) Σ_g [ln S_sim(τ_g) - ln S_rec(τ_g)]²  +  w_r [ln(r_sim / r_rec)]²  +  w_v [ln(v_sim / v_rec)]²
+//! ```
+//!
+//! (weights [`ObjectiveWeights`], default 1 and 1): every term is a squared log ratio, so a
+//! factor `e^0.1` (about 10%) off in any one of them costs about 0.01, whatever its unit. A
+//! parameter set at which any seed falls costs [`FALL_PENALTY`] times `(1 + fraction fallen)`,
+//! more than any standing set.
+//!
+//! # The search
+//!
+//! Nelder-Mead (`argmin`'s [`NelderMead`]) on the parameters mapped to the real line by
+//! `p = lo + (hi - lo) (1 + sin u) / 2` (on `ln p` for the parameters fitted on a log scale),
+//! so every point it tries lies within the bounds ([`FitParam::default_bounds`]). It starts at
+//! the base scenario's values (clamped into the bounds) with steps of [`INITIAL_STEP`] in `u`,
+//! and stops when the simplex's costs agree within [`SD_TOLERANCE`] or after
+//! [`FitSettings::budget`] simulations of the seed set. A delay is rounded to whole steps of
+//! `dt`; points that round to the same scenario are simulated once (a cache). The seeds of one
+//! evaluation run in parallel on [`FitSettings::threads`] worker threads, and the result is the
+//! same for any number of threads.
+
+mod features;
+mod params;
+mod report;
+mod search;
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Mutex;
+
+use argmin::core::Executor;
+use argmin::solver::neldermead::NelderMead;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SimError};
+use crate::scenario::{NoiseInput, Scenario};
+use search::{EndSearch, Problem, Search, SearchState};
+
+pub(crate) use features::sdf_at;
+pub use features::{
+    objective, recorded_features, scenario_features, sdf_grid_s, sway_features, FeatureStats,
+    JointSds, MeanSd, ObjectiveTerms, ObjectiveWeights, SwayFeatures,
+};
+pub use params::{parse_params, FitParam};
+pub use report::{FitReport, FittedParam};
+pub(crate) use search::{pool, run_seeds, CopOnly};
+
+/// Shortest lag of the SDF comparison, s: one sample of a 100 Hz recording.
+pub const SDF_GRID_MIN_S: f64 = 0.01;
+/// Longest lag of the SDF comparison, s: the first paper's Fig. 8-9 range, and 1/6 of a 60 s
+/// trial (longer lags rest on too few independent pairs).
+pub const SDF_GRID_MAX_S: f64 = 10.0;
+/// Number of log-spaced lags of the SDF comparison (10 per decade).
+pub const SDF_GRID_POINTS: usize = 31;
+/// Cost of a parameter set at which a seed falls, times `1 + fraction of seeds fallen`: above
+/// any standing set's cost (a standing set 100x off in every term costs about 64).
+pub const FALL_PENALTY: f64 = 1e3;
+/// Initial simplex step in the unbounded coordinate `u` (rad): about a quarter of each
+/// parameter's range near the middle of its bounds.
+pub const INITIAL_STEP: f64 = 0.5;
+/// Nelder-Mead stops when the standard deviation of the simplex's costs falls below this: 1e-4
+/// is a 1% change in one log ratio, below the seed-to-seed spread of any metric.
+pub const SD_TOLERANCE: f64 = 1e-4;
+/// Default number of simulations of the seed set.
+pub const DEFAULT_BUDGET: usize = 60;
+/// Default number of seeds per evaluation.
+pub const DEFAULT_FIT_SEEDS: usize = 10;
+/// Largest budget accepted (a typo guard: 10000 evaluations of 10 NQR seeds is days).
+pub const MAX_BUDGET: usize = 10_000;
+
+/// Settings of [`fit`]; `Default` gives the documented defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitSettings {
+    /// The parameters to fit. Default `q, delay, noise`.
+    pub params: Vec<FitParam>,
+    /// Bounds per parameter overriding [`FitParam::default_bounds`].
+    pub bounds: Vec<(FitParam, f64, f64)>,
+    /// Seeds per evaluation (`seed, seed + 1, ...` of the base scenario). Default 10.
+    pub seeds: usize,
+    /// Largest number of evaluations (simulations of the seed set). Default 60.
+    pub budget: usize,
+    /// Worker threads for the seeds of one evaluation (0: one per core). Default 0.
+    pub threads: usize,
+    /// Low-pass cutoff applied to recorded and simulated COP alike before any metric, Hz
+    /// (`None`: no filter). Default 10 Hz, the Balance Data Set's.
+    pub lowpass_hz: Option<f64>,
+    /// Weights of the distance.
+    pub weights: ObjectiveWeights,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        Self {
+            params: vec![FitParam::Q, FitParam::Delay, FitParam::Noise],
+            bounds: Vec::new(),
+            seeds: DEFAULT_FIT_SEEDS,
+            budget: DEFAULT_BUDGET,
+            threads: 0,
+            lowpass_hz: Some(posture_metrics::BDS_LOWPASS_HZ),
+            weights: ObjectiveWeights::default(),
+        }
+    }
+}
+
+/// One recorded trial: its AP COP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedTrial {
+    /// Its name (a file path).
+    pub name: String,
+    /// AP COP, m.
+    pub ap_m: Vec<f64>,
+    /// Sampling rate, Hz.
+    pub rate_hz: f64,
+}
+
+/// Progress of a fit: evaluations so far, the budget, and the best distance so far.
+pub type FitProgress<'a> = &'a (dyn Fn(usize, usize, f64) + Sync);
+
+fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTrial]) -> Result<()> {
+    if trials.is_empty() {
+        return Err(SimError::invalid(
+            "recordings",
+            "none",
+            "at least one recorded trial",
+        ));
+    }
+    crate::limits::check_seeds("seeds", settings.seeds as u64)?;
+    crate::limits::check_threads("threads", settings.threads as u64)?;
+    if !(1..=MAX_BUDGET).contains(&settings.budget) {
+        return Err(SimError::invalid(
+            "budget",
+            settings.budget,
+            format!("a whole number of evaluations in [1, {MAX_BUDGET}]"),
+        ));
+    }
+    if settings.params.is_empty() {
+        return Err(SimError::invalid(
+            "params",
+            "none",
+            "at least one parameter",
+        ));
+    }
+    if settings.params.contains(&FitParam::NoiseTau) && base.noise.input != NoiseInput::Torque {
+        return Err(SimError::invalid(
+            "params",
+            "noise_tau",
+            "noise_tau only with torque noise (--noise-input torque): state noise is white",
+        ));
+    }
+    for w in [
+        ("rms weight", settings.weights.rms),
+        ("speed weight", settings.weights.speed),
+    ] {
+        if !(w.1.is_finite() && w.1 >= 0.0) {
+            return Err(SimError::invalid(w.0, w.1, "a finite number >= 0"));
+        }
+    }
+    let rate = 1.0 / base.timing.dt_s;
+    for t in trials {
+        if (t.rate_hz - rate).abs() > 1e-6 * rate {
+            return Err(SimError::invalid(
+                "recording rate",
+                format!("{} Hz ({})", t.rate_hz, t.name),
+                format!("the simulation's rate 1/dt = {rate} Hz (set the scenario's dt to 1/rate)"),
+            ));
+        }
+    }
+    for &(p, lo, hi) in &settings.bounds {
+        let ok = lo.is_finite() && hi.is_finite() && lo < hi && (!p.log_scale() || lo > 0.0);
+        if !ok {
+            return Err(SimError::invalid(
+                format!("bounds of {}", p.name()),
+                format!("{lo}:{hi}"),
+                "finite LO < HI (LO > 0 for a log-scale parameter)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Fit `settings.params` of `base` to the recorded trials (see the [module](self) docs for the
+/// features, the distance and the search). Each simulated run lasts as long as the longest
+/// trial; `base.timing.dt_s` must equal one sample of the recordings.
+///
+/// `progress` is called after each evaluation; `stop` (set from a Ctrl-C handler) ends the
+/// search after the evaluation in progress, and the report then says `interrupted`.
+///
+/// # Errors
+/// Bad settings or recordings ([`SimError::InvalidParameter`] naming them); a simulation or a
+/// metric that fails; a search that finds no parameter set at which every seed stands within
+/// its budget (the error says so, with the best fall fraction).
+pub fn fit(
+    base: &Scenario,
+    trials: &[RecordedTrial],
+    settings: &FitSettings,
+    progress: FitProgress<'_>,
+    stop: Option<&AtomicBool>,
+) -> Result<FitReport> {
+    check_settings(base, settings, trials)?;
+    let recorded = recorded_features(trials, settings.lowpass_hz)?;
+    let longest = trials.iter().map(|t| t.ap_m.len()).max().unwrap_or(0);
+    let mut base = base.clone();
+    base.timing.duration_s = longest as f64 * base.timing.dt_s;
+    base.validate()?;
+    let params = settings.params.clone();
+    let bounds: Vec<(f64, f64)> = params
+        .iter()
+        .map(|&p| {
+            settings
+                .bounds
+                .iter()
+                .find(|b| b.0 == p)
+                .map_or_else(|| p.default_bounds(base.timing.dt_s), |b| (b.1, b.2))
+        })
+        .collect();
+    let pool = pool(settings.threads)?;
+    let search = Search {
+        base: &base,
+        params: &params,
+        bounds,
+        settings,
+        recorded: &recorded,
+        pool,
+        stop,
+        progress,
+        state: Mutex::new(SearchState::default()),
+    };
+    let start: Vec<f64> = params
+        .iter()
+        .zip(&search.bounds)
+        .map(|(p, &(lo, hi))| p.get(&base).clamp(lo, hi))
+        .collect();
+    let u0 = search.unbounded(&start);
+    let mut simplex = vec![u0.clone()];
+    for i in 0..u0.len() {
+        let mut v = u0.clone();
+        // Step towards the inside of the range from a point on a bound.
+        v[i] += if u0[i] > 0.0 {
+            -INITIAL_STEP
+        } else {
+            INITIAL_STEP
+        };
+        simplex.push(v);
+    }
+    let solver = NelderMead::new(simplex.clone())
+        .with_sd_tolerance(SD_TOLERANCE)
+        .map_err(|e| SimError::invalid("fit", "settings", e.to_string()))?;
+    let start_cost = search.evaluate(&start).ok().map(|e| e.cost);
+    // Evaluate the initial simplex here: argmin's Nelder-Mead unwraps the costs of its
+    // initial simplex, so none of them may be an error there (a spent budget, a failed run or
+    // Ctrl-C). Cached, so argmin's own evaluation of them costs nothing.
+    let simplex_ready = simplex
+        .iter()
+        .all(|u| search.evaluate(&search.values(u)).is_ok());
+    let outcome = if simplex_ready {
+        Executor::new(Problem(&search), solver)
+            .configure(|s| s.max_iters(settings.budget as u64 * 4))
+            .run()
+            .map(|_| ())
+    } else {
+        Ok(())
+    };
+    let state = std::mem::take(&mut *search.state.lock().expect("fit state"));
+    if let Some(e) = state.first_error {
+        return Err(e);
+    }
+    let termination = if state.interrupted {
+        "interrupted"
+    } else if state.out_of_budget {
+        "budget"
+    } else {
+        match outcome {
+            Ok(_) => "converged",
+            Err(e) if e.downcast_ref::<EndSearch>().is_some() => "budget",
+            Err(e) => return Err(SimError::invalid("fit", "search", e.to_string())),
+        }
+    };
+    let Some((best_values, best)) = state.best else {
+        return Err(SimError::invalid(
+            "fit",
+            "interrupted",
+            "at least one completed evaluation",
+        ));
+    };
+    let (Some(stats), Some(terms), Some(joints)) = (best.stats, best.terms, best.joints) else {
+        return Err(SimError::invalid(
+            "fit",
+            format!(
+                "every one of {} parameter sets tried makes a seed fall",
+                state.evaluations
+            ),
+            "a parameter set at which the body stands (widen the bounds, or start from a standing scenario)",
+        ));
+    };
+    let scenario = Scenario {
+        perturbation: Vec::new(),
+        ..search.scenario(&best_values)
+    };
+    let fitted_params = params
+        .iter()
+        .zip(&search.bounds)
+        .zip(&start)
+        .map(|((&p, &(lo, hi)), &s0)| {
+            let v = p.get(&scenario);
+            FittedParam {
+                name: p.name().into(),
+                value: v,
+                start: s0,
+                lo,
+                hi,
+                unit: p.unit().into(),
+                at_bound: {
+                    let (a, b, x) = if p.log_scale() {
+                        (lo.ln(), hi.ln(), v.ln())
+                    } else {
+                        (lo, hi, v)
+                    };
+                    (x - a).abs() <= 0.01 * (b - a) || (b - x).abs() <= 0.01 * (b - a)
+                },
+            }
+        })
+        .collect();
+    Ok(FitReport {
+        params: fitted_params,
+        objective: best.cost,
+        objective_terms: terms,
+        start_objective: start_cost.unwrap_or(f64::NAN),
+        evaluations: state.evaluations,
+        termination: termination.into(),
+        seeds: settings.seeds,
+        lowpass_hz: settings.lowpass_hz,
+        trials: trials.iter().map(|t| t.name.clone()).collect(),
+        recorded,
+        fitted: stats,
+        fitted_joints: joints,
+        fitted_falls: best.falls,
+        sdf_grid_s: sdf_grid_s(),
+        scenario,
+    })
+}
