@@ -32,9 +32,12 @@ pub fn find_bds_dir(root: &Path) -> Option<PathBuf> {
     if let Some(d) = std::env::var_os(BDS_DIR_ENV) {
         return Some(PathBuf::from(d));
     }
-    [root.join("shared/data/bds"), root.join("../shared/data/bds")]
-        .into_iter()
-        .find(|d| d.join(BDS_INFO_FILE).is_file())
+    [
+        root.join("shared/data/bds"),
+        root.join("../shared/data/bds"),
+    ]
+    .into_iter()
+    .find(|d| d.join(BDS_INFO_FILE).is_file())
 }
 
 /// Centimetres per metre (the table's `Height` is in cm).
