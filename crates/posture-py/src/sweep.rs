@@ -38,16 +38,7 @@ pub fn _simulate_indexed<'py>(
     let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
     let scs: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
     drop(scenarios);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| {
-            crate::errors::invalid(
-                "threads",
-                threads,
-                &format!("a thread count the system can start ({e})"),
-            )
-        })?;
+    let pool = posture_sim::thread_pool(threads).map_err(sim_err)?;
     let done = AtomicUsize::new(0);
     let mut reported = 0;
     let poll = |py: Python<'_>| -> PyResult<()> {

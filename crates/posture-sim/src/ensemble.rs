@@ -116,8 +116,9 @@ fn par_map<T: Send>(
 }
 
 /// A rayon pool of `threads` workers (0: one per core); an invalid `threads` when the system
-/// cannot start it.
-pub(crate) fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+/// cannot start it. The one pool builder of every parallel run (ensembles, sweeps, fits,
+/// reproduction studies, Python's `sweep`).
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

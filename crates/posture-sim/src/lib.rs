@@ -49,7 +49,7 @@ pub use closed_loop::{
     Trajectory,
 };
 pub use ensemble::{
-    run_ensemble, run_many, simulate_many, EnsembleMetrics, EnsembleStats, SdfStats,
+    run_ensemble, run_many, simulate_many, thread_pool, EnsembleMetrics, EnsembleStats, SdfStats,
 };
 pub use ensemble::{run_ensemble_until, simulate_many_until};
 pub use error::{Result, SimError};

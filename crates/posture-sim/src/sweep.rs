@@ -166,7 +166,7 @@ pub fn run_sweep(
     use rayon::prelude::*;
     base.validate()?;
     spec.validate(base.timing.dt_s)?;
-    let pool = crate::ensemble::thread_pool(threads)?;
+    let pool = crate::thread_pool(threads)?;
     let magnitudes = spec.ordered_magnitudes();
     let per_controller: Vec<Result<(Vec<SweepRow>, Vec<SweepTrace>)>> = pool.install(|| {
         spec.controllers

@@ -6,7 +6,7 @@ use posture_metrics::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::search::{pool, run_seeds};
+use super::search::run_seeds;
 use super::{RecordedTrial, SDF_GRID_MAX_S, SDF_GRID_MIN_S, SDF_GRID_POINTS};
 use crate::closed_loop::RunSummary;
 use crate::error::{Result, SimError};
@@ -262,7 +262,7 @@ pub fn scenario_features(
     crate::limits::check_seeds("seeds", seeds as u64)?;
     crate::limits::check_threads("threads", threads as u64)?;
     scenario.validate()?;
-    let runs = run_seeds(&pool(threads)?, scenario, seeds, None)?;
+    let runs = run_seeds(&crate::thread_pool(threads)?, scenario, seeds, None)?;
     let standing: Vec<_> = runs.iter().filter(|(r, _)| !r.fell).collect();
     let falls = runs.len() - standing.len();
     if standing.is_empty() {

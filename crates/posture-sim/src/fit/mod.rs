@@ -65,7 +65,7 @@ pub use features::{
 };
 pub use params::{parse_params, FitParam};
 pub use report::{FitReport, FittedParam};
-pub(crate) use search::{pool, run_seeds, CopOnly};
+pub(crate) use search::{run_seeds, CopOnly};
 
 /// Shortest lag of the SDF comparison, s: one sample of a 100 Hz recording.
 pub const SDF_GRID_MIN_S: f64 = 0.01;
@@ -235,7 +235,7 @@ pub fn fit(
                 .map_or_else(|| p.default_bounds(base.timing.dt_s), |b| (b.1, b.2))
         })
         .collect();
-    let pool = pool(settings.threads)?;
+    let pool = crate::thread_pool(settings.threads)?;
     let search = Search {
         base: &base,
         params: &params,

@@ -63,14 +63,6 @@ pub(crate) fn run_seeds(
     })
 }
 
-/// A worker pool of `threads` threads (0: one per core).
-pub(crate) fn pool(threads: usize) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| SimError::invalid("threads", threads, e.to_string()))
-}
-
 pub(super) struct Search<'a> {
     pub(super) base: &'a Scenario,
     pub(super) params: &'a [FitParam],

@@ -758,7 +758,7 @@ fn run_all(
     tick: &(dyn Fn() + Sync),
     stop: Option<&AtomicBool>,
 ) -> Result<Runs> {
-    let pool = crate::fit::pool(threads)?;
+    let pool = crate::thread_pool(threads)?;
     let results = pool.install(|| {
         study
             .scenarios

@@ -402,7 +402,7 @@ pub(crate) fn fig9_fit(
         ..FitSettings::default()
     };
     let report = fit::fit(&base, &subject.trials, &settings, &|_, _, _| {}, ctx.stop)?;
-    let pool = fit::pool(ctx.settings.threads)?;
+    let pool = crate::thread_pool(ctx.settings.threads)?;
     let fitted = fit::run_seeds(&pool, &report.scenario, ctx.seeds, ctx.stop)?;
     ctx.count_runs((report.evaluations + 1) * ctx.seeds);
     let fitted_cops: Vec<&Vec<f64>> = fitted

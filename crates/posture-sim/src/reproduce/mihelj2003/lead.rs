@@ -43,7 +43,7 @@ fn lead_runs(ctx: &Context<'_>, cond: &Cond) -> Result<Vec<LeadRun>> {
     base.timing.duration_s = ctx.duration_s;
     let dt = base.timing.dt_s;
     let max_lag = (MAX_LEAD_LAG_S / dt).round() as usize;
-    let pool = crate::fit::pool(ctx.settings.threads)?;
+    let pool = crate::thread_pool(ctx.settings.threads)?;
     ctx.count_runs(ctx.seeds);
     pool.install(|| {
         (0..ctx.seeds as u64)
