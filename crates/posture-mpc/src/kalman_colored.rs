@@ -18,8 +18,25 @@
 //! by a pseudo-inverse, so exact measurements (`σ_v = 0`) need no regularization: the directions
 //! of `z` that `y` measures exactly are then estimated exactly.
 //!
-//! Memory: one ring of `n_s + n_a + 1` commands, allocated in [`ColoredKalmanPredictor::new`];
-//! a step allocates nothing.
+//! # With muscle activation (eight states)
+//!
+//! When the muscles' first-order activation `τ_a ȧ = u_d + η − a` lies between the (delayed)
+//! command and the body, the motor noise `η` is noise on the command: it passes the
+//! activation like the command does. The filter then runs on `z = [x; a; η]`
+//! ([`activated_model`]):
+//!
+//! ```text
+//! [x; a](k+1) = Φ [x; a](k) + Γ (u(k) + η(k)) + [w(k); 0]      (Φ, Γ: exact ZOH of pendulum + activation)
+//! η(k+1)      = a_η η(k) + e(k)
+//! ```
+//!
+//! so `F = [[Φ, Γ], [0, a_η I]]`, `G = [Γ; 0]`, `H = [I 0 0]`: only the body's state is
+//! measured; the activation and the noise are estimated from its motion.
+//! [`AugmentedKalmanPredictor`] is the same filter/predictor for any such `(F, G, Q)` with the
+//! body's four states first; [`ColoredKalmanPredictor`] is its six-state case.
+//!
+//! Memory: one ring of `n_s + n_a + 1` commands, allocated in the constructor; a step
+//! allocates nothing.
 
 use nalgebra::{Matrix4, SMatrix, SVector, Vector2, Vector4};
 use posture_model::{DelaySteps, DiscreteModel};
@@ -30,6 +47,8 @@ use crate::error::{MpcError, Result};
 pub type Matrix6 = SMatrix<f64, 6, 6>;
 /// Gain from the 4 measured states to the 6 augmented ones.
 pub type Matrix6x4 = SMatrix<f64, 6, 4>;
+/// 8 x 8 matrices of the state with activation, `[x; a; η]`.
+pub type Matrix8 = SMatrix<f64, 8, 8>;
 
 /// Relative change of the covariance below which the recursion has converged.
 const RICCATI_REL_TOL: f64 = 1e-13;
@@ -39,6 +58,13 @@ const RICCATI_MAX_ITER: usize = 20_000;
 /// Singular values of the innovation covariance below this fraction of its norm count as
 /// zero (exactly measured directions).
 const PINV_REL_EPS: f64 = 1e-12;
+/// Per-step process-noise variance on each measured state (dimensionless) given to the filter
+/// design when the model has no process noise at all. Without any, the filter has no gain:
+/// its error then follows the open-loop plant, whose unstable modes amplify round-off (a
+/// noise-free run of the default scenario with a lean: 1e-18 rad grew to 1 rad in 5.5 s).
+/// With this floor the measured states are taken as measured; 1e-24 (1e-12 rad per step)
+/// changes no estimate of a noisy model.
+pub const NOISELESS_DESIGN_VARIANCE: f64 = 1e-24;
 
 /// The noise of the model above, per step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,18 +130,54 @@ pub fn augmented_model(
     (f, g, q)
 }
 
+/// `(F, G, Q)` of the eight-state model with muscle activation (module docs): `phi`, `gamma`
+/// are the exact zero-order hold of pendulum + activation `[x; a]` over one step, driven by
+/// the command that leaves the motor delay (held over the step); the torque noise `η` is
+/// added to that command.
+pub fn activated_model(
+    phi: &Matrix6,
+    gamma: &SMatrix<f64, 6, 2>,
+    noise: &ColoredNoise,
+) -> (Matrix8, SMatrix<f64, 8, 2>, Matrix8) {
+    let mut f = Matrix8::zeros();
+    f.fixed_view_mut::<6, 6>(0, 0).copy_from(phi);
+    f.fixed_view_mut::<6, 2>(0, 6).copy_from(gamma);
+    let a = noise.torque_ar;
+    f[(6, 6)] = a;
+    f[(7, 7)] = a;
+    let mut g = SMatrix::<f64, 8, 2>::zeros();
+    g.fixed_view_mut::<6, 2>(0, 0).copy_from(gamma);
+    let mut q = Matrix8::zeros();
+    let sw2 = noise.state_sigma * noise.state_sigma;
+    let se2 = (1.0 - a * a) * noise.torque_sigma * noise.torque_sigma;
+    for i in 0..4 {
+        q[(i, i)] = sw2;
+    }
+    q[(6, 6)] = se2;
+    q[(7, 7)] = se2;
+    (f, g, q)
+}
+
 /// The steady state of the filter Riccati recursion for `z` measured by `y = [I 0] z + v`:
-/// `(P, K)` with `P` the posterior covariance of `z(k|k)` and `K` the gain.
+/// `(P, K)` with `P` the posterior covariance of `z(k|k)` and `K` the gain. A model with no
+/// process noise at all is designed with [`NOISELESS_DESIGN_VARIANCE`] on the measured states.
 ///
 /// # Errors
 /// [`MpcError::NonFinite`] when the covariance leaves the finite numbers; `NoConvergence`
 /// when the cap is reached (an undetectable unstable mode without noise on it).
-pub fn steady_state_filter(
-    f: &Matrix6,
-    q: &Matrix6,
+pub fn steady_state_filter<const N: usize>(
+    f: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
     sensor_sigma: f64,
-) -> Result<(Matrix6, Matrix6x4)> {
+) -> Result<(SMatrix<f64, N, N>, SMatrix<f64, N, 4>)> {
     let r = Matrix4::identity() * (sensor_sigma * sensor_sigma);
+    let mut q = *q;
+    if q.iter().all(|v| *v == 0.0) {
+        for i in 0..4 {
+            q[(i, i)] = NOISELESS_DESIGN_VARIANCE;
+        }
+    }
+    let q = &q;
     let mut p = *q;
     let mut change = f64::INFINITY;
     for _ in 0..RICCATI_MAX_ITER {
@@ -124,7 +186,7 @@ pub fn steady_state_filter(
         let s_inv = s
             .pseudo_inverse(PINV_REL_EPS * s.norm().max(f64::MIN_POSITIVE))
             .map_err(|e| MpcError::Singular(format!("innovation covariance: {e}")))?;
-        let ph: Matrix6x4 = prior.fixed_view::<6, 4>(0, 0).into_owned();
+        let ph: SMatrix<f64, N, 4> = prior.fixed_view::<N, 4>(0, 0).into_owned();
         let k = ph * s_inv;
         let next = prior - k * ph.transpose();
         let next = (next + next.transpose()) * 0.5;
@@ -146,29 +208,81 @@ pub fn steady_state_filter(
     })
 }
 
-/// The Kalman filter/predictor of the module docs.
+/// The Kalman filter/predictor of the module docs, on `N` states of which the first four
+/// are the body's (the measured ones).
 #[derive(Debug, Clone)]
-pub struct ColoredKalmanPredictor {
-    f: Matrix6,
-    g: SMatrix<f64, 6, 2>,
-    gain: Matrix6x4,
-    covariance: Matrix6,
+pub struct AugmentedKalmanPredictor<const N: usize> {
+    f: SMatrix<f64, N, N>,
+    g: SMatrix<f64, N, 2>,
+    gain: SMatrix<f64, N, 4>,
+    covariance: SMatrix<f64, N, N>,
     delays: DelaySteps,
     /// Filtered `ẑ(k - n_s | k - n_s)`, after the last update.
-    z: SVector<f64, 6>,
-    z0: SVector<f64, 6>,
+    z: SVector<f64, N>,
+    z0: SVector<f64, N>,
     /// The last `n_s + n_a + 1` commands, oldest first; `ring[head]` is the oldest.
     ring: Vec<Vector2<f64>>,
     head: usize,
 }
 
-impl ColoredKalmanPredictor {
+/// The six-state predictor `z = [x; η]` (band-limited torque noise acting on the body).
+pub type ColoredKalmanPredictor = AugmentedKalmanPredictor<6>;
+
+/// The eight-state predictor `z = [x; a; η]` (muscle activation, noise on the command).
+pub type ActivatedKalmanPredictor = AugmentedKalmanPredictor<8>;
+
+impl AugmentedKalmanPredictor<6> {
     /// A predictor for `model` with `delays` and `noise`, started at rest (`ẑ = 0`, zero
     /// command history).
     pub fn new(model: &DiscreteModel, delays: DelaySteps, noise: &ColoredNoise) -> Result<Self> {
         noise.validate()?;
         let (f, g, q) = augmented_model(model, noise);
-        let (covariance, gain) = steady_state_filter(&f, &q, noise.sensor_sigma)?;
+        Self::from_model(f, g, q, noise.sensor_sigma, delays)
+    }
+
+    /// The current filtered estimate of the torque noise `η(k - n_s)`.
+    pub fn torque_noise_estimate(&self) -> Vector2<f64> {
+        self.z.fixed_rows::<2>(4).into_owned()
+    }
+}
+
+impl AugmentedKalmanPredictor<8> {
+    /// A predictor of `[x; a; η]` for pendulum + activation `(phi, gamma)` (see
+    /// [`activated_model`]), started at rest.
+    pub fn activated(
+        phi: &Matrix6,
+        gamma: &SMatrix<f64, 6, 2>,
+        delays: DelaySteps,
+        noise: &ColoredNoise,
+    ) -> Result<Self> {
+        noise.validate()?;
+        let (f, g, q) = activated_model(phi, gamma, noise);
+        Self::from_model(f, g, q, noise.sensor_sigma, delays)
+    }
+}
+
+impl<const N: usize> AugmentedKalmanPredictor<N> {
+    /// A predictor for the model `(F, G, Q)` (first four states measured, with sensor noise
+    /// `sensor_sigma` on each), started at rest.
+    ///
+    /// # Errors
+    /// Those of [`steady_state_filter`]; [`MpcError::InvalidParameter`] for a model with
+    /// fewer than the four measured states.
+    pub fn from_model(
+        f: SMatrix<f64, N, N>,
+        g: SMatrix<f64, N, 2>,
+        q: SMatrix<f64, N, N>,
+        sensor_sigma: f64,
+        delays: DelaySteps,
+    ) -> Result<Self> {
+        if N < 4 {
+            return Err(MpcError::InvalidParameter {
+                name: "state dimension".into(),
+                value: N.to_string(),
+                valid: "at least the 4 measured states".into(),
+            });
+        }
+        let (covariance, gain) = steady_state_filter(&f, &q, sensor_sigma)?;
         Ok(Self {
             f,
             g,
@@ -189,19 +303,27 @@ impl ColoredKalmanPredictor {
         self
     }
 
+    /// Start from the whole augmented state `z0` instead of rest.
+    pub fn with_initial_state(mut self, z0: SVector<f64, N>) -> Self {
+        self.z0 = z0;
+        self.z = z0;
+        self
+    }
+
+    /// Fill the command history with `u` (a body held still by `u` for all `t < 0`).
+    pub fn with_command_history(mut self, u: Vector2<f64>) -> Self {
+        self.ring.iter_mut().for_each(|r| *r = u);
+        self
+    }
+
     /// The steady-state posterior covariance of `ẑ(k - n_s | k - n_s)`.
-    pub fn covariance(&self) -> &Matrix6 {
+    pub fn covariance(&self) -> &SMatrix<f64, N, N> {
         &self.covariance
     }
 
     /// The steady-state gain.
-    pub fn gain(&self) -> &Matrix6x4 {
+    pub fn gain(&self) -> &SMatrix<f64, N, 4> {
         &self.gain
-    }
-
-    /// The current filtered estimate of the torque noise `η(k - n_s)`.
-    pub fn torque_noise_estimate(&self) -> Vector2<f64> {
-        self.z.fixed_rows::<2>(4).into_owned()
     }
 
     /// Record the command issued at the current step (after [`Self::predict_from`]).
@@ -221,6 +343,11 @@ impl ColoredKalmanPredictor {
     /// Indexing: the ring holds `u_c(k - n_s - n_a - 1) .. u_c(k - 1)`; the torque acting at
     /// step `j` is `u_c(j - n_a)`.
     pub fn predict_from(&mut self, y: &Vector4<f64>) -> Vector4<f64> {
+        self.predict_state(y).fixed_rows::<4>(0).into_owned()
+    }
+
+    /// As [`Self::predict_from`], returning the whole predicted `ẑ(k + n_a | k)`.
+    pub fn predict_state(&mut self, y: &Vector4<f64>) -> SVector<f64, N> {
         let l = self.delays.n_s + self.delays.n_a;
         // Time update to k - n_s with the torque of step k - n_s - 1: u_c(k - n_s - 1 - n_a),
         // which was issued l + 1 steps before k, i.e. `back = l`.
@@ -232,7 +359,7 @@ impl ColoredKalmanPredictor {
         for back in (0..l).rev() {
             z = self.f * z + self.g * self.issued(back);
         }
-        z.fixed_rows::<4>(0).into_owned()
+        z
     }
 
     /// Forget the estimate and the command history (start of a new run).

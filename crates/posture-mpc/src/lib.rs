@@ -21,7 +21,9 @@ pub mod lqr;
 pub mod nqr;
 pub mod riccati;
 pub use kalman::{KalmanGain, KalmanNoise, KalmanPredictor};
-pub use kalman_colored::{ColoredKalmanPredictor, ColoredNoise};
+pub use kalman_colored::{
+    ActivatedKalmanPredictor, AugmentedKalmanPredictor, ColoredKalmanPredictor, ColoredNoise,
+};
 pub use lqg::{
     ClosedLoopPole, LoopPart, LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights,
     TaggedPole,

@@ -35,11 +35,30 @@
 //! decisions taken at or after `k`, and the remaining ones are the undelayed problem started
 //! from `x(k + n_a)`, which is a known linear function of `z(k)`. The structured design costs
 //! one 4 × 4 DARE (microseconds) instead of a DARE of size up to 184 (tenths of a second).
+//!
+//! # With muscle activation
+//!
+//! When a first-order activation `τ_a ȧ = u_d − a` (per joint, the second paper's muscle)
+//! lies between the delayed command `u_d` and the body, the torque is the state `a` and the
+//! design ([`design_activated`]) is the DARE on `[x; a]` (six states) with the exact ZOH
+//! `(Φ, Γ)` of pendulum + activation, and the stage cost
+//!
+//! ```text
+//! q COP(k)² + r1 u1(k)² + r2 u2(k)²,   COP(k) = [c d] [x(k); a(k)],
+//! ```
+//!
+//! i.e. `Q = q [c d]ᵀ[c d]`, `N = 0`, `R = diag(r1, r2)`: the COP is that of the acting
+//! (activated) torque, and the torque cost is on the command (the neural drive). The command
+//! is `u_c(k) = −K [x̂; â](k + n_a | k)` with the six-state prediction of
+//! [`crate::kalman_colored::ActivatedKalmanPredictor`].
 
 use std::time::Instant;
 
 use faer::{c64, Mat};
-use nalgebra::{Matrix2, Matrix2x4, Matrix4, Matrix4x2, RowVector2, RowVector4, Vector2, Vector4};
+use nalgebra::{
+    Matrix2, Matrix2x4, Matrix4, Matrix4x2, RowVector2, RowVector4, SMatrix, SVector, Vector2,
+    Vector4,
+};
 use posture_model::UnitSystem;
 use posture_model::{AugmentedSystem, DelaySteps, DiscreteModel};
 use serde::{Deserialize, Serialize};
@@ -213,6 +232,69 @@ impl DenseLqrDesign {
         }
         Ok(u)
     }
+}
+
+/// The six-state LQR design of a body with muscle activation (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActivatedLqrDesign {
+    /// Gain `K` (2 × 6): `u_c(k) = −K [x̂; â](k + n_a | k)`.
+    pub gain: SMatrix<f64, 2, 6>,
+    /// Riccati solution `P` (6 × 6).
+    pub riccati: SMatrix<f64, 6, 6>,
+    /// Eigenvalues of `Φ − ΓK`.
+    pub closed_loop_eigenvalues: Vec<c64>,
+    /// Relative DARE residual.
+    pub residual: f64,
+    /// Riccati iterations.
+    pub iterations: usize,
+}
+
+impl ActivatedLqrDesign {
+    /// Spectral radius of `Φ − ΓK` (< 1).
+    pub fn spectral_radius(&self) -> f64 {
+        spectral_radius(&self.closed_loop_eigenvalues)
+    }
+
+    /// `u = −K z` for `z = [x; a]`.
+    pub fn command(&self, z: &SVector<f64, 6>) -> Vector2<f64> {
+        -(self.gain * z)
+    }
+}
+
+/// The LQR of the module docs' "with muscle activation": `model` gives the COP map `c`, `d`
+/// (dimensionless), `phi`, `gamma` the exact ZOH of pendulum + activation over one step
+/// (dimensionless, driven by the delayed command held over the step).
+///
+/// # Errors
+/// Invalid weights, a model not in dimensionless units, non-finite `phi` or `gamma`, and the
+/// errors of [`solve_dare_fixed`].
+pub fn design_activated(
+    model: &DiscreteModel,
+    phi: &SMatrix<f64, 6, 6>,
+    gamma: &SMatrix<f64, 6, 2>,
+    weights: &LqrWeights,
+    settings: &RiccatiSettings,
+) -> Result<ActivatedLqrDesign> {
+    weights.validate()?;
+    check_model(model)?;
+    if !(phi.iter().chain(gamma.iter()).all(|v| v.is_finite())) {
+        return Err(MpcError::NonFinite(
+            "pendulum + activation model matrices".into(),
+        ));
+    }
+    let mut c6 = SMatrix::<f64, 1, 6>::zeros();
+    c6.fixed_view_mut::<1, 4>(0, 0).copy_from(&model.c);
+    c6.fixed_view_mut::<1, 2>(0, 4).copy_from(&model.d);
+    let q = c6.transpose() * c6 * weights.q;
+    let r = Matrix2::new(weights.r1, 0.0, 0.0, weights.r2);
+    let s = solve_dare_fixed(phi, gamma, &q, &r, None, settings)?;
+    Ok(ActivatedLqrDesign {
+        gain: s.k,
+        riccati: s.x,
+        closed_loop_eigenvalues: s.closed_loop_eigenvalues,
+        residual: s.residual,
+        iterations: s.iterations,
+    })
 }
 
 fn check_model(model: &DiscreteModel) -> Result<()> {
