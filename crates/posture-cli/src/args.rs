@@ -239,8 +239,15 @@ pub struct SimulateArgs {
     /// as `posture-cli plot` does.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
-    /// LQG: muscle activation time constant, s (the plant applies it; the design models it).
-    /// Default 0.1.
+    /// Muscle activation for the LQR: `on` puts a first-order activation (time constant
+    /// `--activation-tau`) between the delayed command and the joint torque, with the motor
+    /// noise on the command; the LQR and its Kalman predictor model it. The LQG always has
+    /// it; the NQR has none: `--controller nqr` turns it off, and `--activation on` with it is
+    /// an error. Default: the scenario's (on in the default scenario, off in li2012).
+    #[arg(long, value_name = "on|off")]
+    pub activation: Option<Switch>,
+    /// Muscle activation time constant, s (LQG, and LQR with `--activation on`; the plant
+    /// applies it, the design models it). Default 0.1.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub activation_tau: Option<f64>,
     /// LQG: order of the Pade approximation of the delay in the design model (1-10; the plant
@@ -291,6 +298,21 @@ pub enum PlantArg {
     Linear,
     /// The full nonlinear dynamics (RK4); it can fall.
     Nonlinear,
+}
+
+/// An on/off switch (`--activation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Switch {
+    /// On.
+    On,
+    /// Off.
+    Off,
+}
+
+impl From<Switch> for bool {
+    fn from(v: Switch) -> Self {
+        v == Switch::On
+    }
 }
 
 /// `--estimator`.

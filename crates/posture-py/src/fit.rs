@@ -47,7 +47,8 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 ///     scenario: the base scenario (default the built-in default); its ``dt`` is set to one
 ///         recorded sample.
 ///     params: parameter names (default ``["q", "delay", "noise"]``): ``q``, ``delay`` (each
-///         way, s), ``noise``, ``noise_tau`` (torque noise only), ``sensor_noise``.
+///         way, s), ``noise``, ``noise_tau`` (torque noise only), ``sensor_noise``,
+///         ``activation_tau`` (with muscle activation only).
 ///     seeds: seeds per evaluation.
 ///     budget: largest number of evaluations.
 ///     threads: worker threads (0: one per core).

@@ -111,25 +111,32 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 ///     delay: sensory and motor delay, s, each (the loop delay is twice this; default 0.1).
 ///     sensory_delay: sensory delay, s (overrides ``delay``).
 ///     motor_delay: motor delay, s (overrides ``delay``).
-///     noise: process-noise level sigma (dimensionless; the paper's ||epsilon|| at
-///         dt = 0.1 s; default 0.01).
-///     noise_input: ``"state"`` (default) or ``"torque"``.
+///     noise: process-noise level sigma (dimensionless: with ``noise_input="torque"`` the
+///         stationary SD of the motor noise in ``M g L``, default 0.002; with ``"state"`` the
+///         paper's ||epsilon|| at dt = 0.1 s).
+///     noise_input: ``"torque"`` (default: band-limited motor noise) or ``"state"``.
 ///     sensor_noise: standard deviation of the white noise on each delayed dimensionless
 ///         measurement (default 0).
-///     controller: ``"nqr"`` (quartic-COP MPC, default), ``"lqr"`` or ``"lqg"`` (the
-///         second paper's LQG; see ``activation_tau``, ``pade_order`` and :func:`lqg`).
-///     q, r1, r2: COP, ankle-torque and hip-torque weights (dimensionless; 10, 1, 1).
+///     noise_tau: time constant of the band-limited motor noise, s (default 2).
+///     controller: ``"lqr"`` (default), ``"nqr"`` (quartic-COP MPC; no muscle activation, so
+///         choosing it sets ``activation=False``) or ``"lqg"`` (the second paper's LQG; see
+///         ``activation_tau``, ``pade_order`` and :func:`lqg`).
+///     q, r1, r2: COP, ankle-torque and hip-torque weights (dimensionless; 0.02, 1, 1).
 ///     cop_power: even power p of the NQR's COP cost (default 4).
 ///     horizon: NQR look-ahead, s (default 4; a multiple of ``dt``).
 ///     dt: sampling interval, s (default 0.01; must divide the delays).
 ///     duration: simulated time, s (default 60).
-///     plant: ``"linear"`` (default, the paper's) or ``"nonlinear"`` (RK4, can fall).
+///     plant: ``"nonlinear"`` (default: RK4, can fall) or ``"linear"`` (the paper's).
 ///     estimator: ``"kalman"`` (default) or ``"exact"``.
 ///     seed: seed of the noise generator (integer >= 0, default 0).
 ///     initial_state: ``[theta1, theta2, theta1_dot, theta2_dot]``, rad and rad/s
 ///         (default upright at rest).
-///     activation_tau: LQG muscle activation time constant, s (default 0.1; the plant
-///         applies it between the delayed command and the joint torque).
+///     activation: muscle activation for the LQR (default True in the default scenario):
+///         a first-order lag ``activation_tau`` between the delayed command and the joint
+///         torque, the motor noise on the command, both modelled by the LQR and its Kalman
+///         predictor. ``True`` with the NQR is a ValueError.
+///     activation_tau: muscle activation time constant, s (default 0.4; the LQG's plant and
+///         design, and the LQR's with ``activation``).
 ///     pade_order: order of the LQG's Padé model of the delay (1-10, default 4; the plant
 ///         applies the true delay).
 ///     perturbations: a list of deterministic perturbations, each a string
@@ -299,7 +306,12 @@ impl PyScenario {
         let x = self.inner.initial_state;
         (x[0], x[1], x[2], x[3])
     }
-    /// LQG muscle activation time constant, s.
+    /// Whether the LQR's plant has muscle activation (the LQG always has it).
+    #[getter]
+    fn activation(&self) -> bool {
+        self.inner.controller.activation
+    }
+    /// Muscle activation time constant, s (LQG, and LQR with ``activation``).
     #[getter]
     fn activation_tau(&self) -> f64 {
         self.inner.controller.activation_tau_s
@@ -323,7 +335,7 @@ impl PyScenario {
     fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(
-            "Scenario(body={:?}, controller={:?}, q={}, r1={}, r2={}, cop_power={}, horizon={}, sensory_delay={}, motor_delay={}, noise={}, noise_input={:?}, sensor_noise={}, dt={}, duration={}, plant={:?}, estimator={:?}, seed={}, initial_state={:?}, activation_tau={}, pade_order={}, perturbations={:?})",
+            "Scenario(body={:?}, controller={:?}, q={}, r1={}, r2={}, cop_power={}, horizon={}, sensory_delay={}, motor_delay={}, noise={}, noise_input={:?}, sensor_noise={}, dt={}, duration={}, plant={:?}, estimator={:?}, seed={}, initial_state={:?}, activation={}, activation_tau={}, pade_order={}, perturbations={:?})",
             s.body.name,
             name_of(&s.controller.kind),
             s.controller.q,
@@ -342,6 +354,7 @@ impl PyScenario {
             name_of(&s.estimator),
             s.seed,
             s.initial_state,
+            if s.controller.activation { "True" } else { "False" },
             s.controller.activation_tau_s,
             s.controller.pade_order,
             s.perturbation

@@ -231,6 +231,19 @@ impl Estimator {
 enum Control {
     Feedback(Box<dyn posture_mpc::Controller>),
     Lqg(Box<crate::lqg::LqgLoop>),
+    /// The LQR with muscle activation (`controller.activation`), with its own predictor.
+    Activated(Box<crate::muscle::ActivatedLqrLoop>),
+}
+
+impl Control {
+    /// The plant's muscles, when it has them.
+    fn muscles(&mut self) -> Option<&mut crate::muscle::Muscles> {
+        match self {
+            Control::Feedback(_) => None,
+            Control::Lqg(l) => Some(&mut l.muscles),
+            Control::Activated(l) => Some(&mut l.muscles),
+        }
+    }
 }
 
 /// The plant being simulated.
@@ -263,7 +276,8 @@ pub fn run(
     let (model, units) = discrete_model(scenario)?;
     let delays = scenario.delays()?;
     let lqg = scenario.controller.kind == crate::scenario::ControllerKind::Lqg;
-    let mut controller = if lqg {
+    let activated = scenario.controller.activation && !lqg;
+    let mut controller = if lqg || activated {
         None
     } else {
         Some(crate::controllers::build(scenario, &model)?)
@@ -337,6 +351,9 @@ pub fn run(
     // plant applies its activation (crate::lqg).
     let mut control = match controller.take() {
         Some(c) => Control::Feedback(c),
+        None if activated => Control::Activated(Box::new(crate::muscle::ActivatedLqrLoop::new(
+            scenario, &model, &units, x_hist, u_hold,
+        )?)),
         None => Control::Lqg(Box::new(crate::lqg::LqgLoop::new(
             scenario, &model, &units, q0, u_hold,
         )?)),
@@ -404,14 +421,15 @@ pub fn run(
                 let (x_hat, u_c) = l.command(&y, w_torque);
                 (x_hat, u_c, ControlStatus::lqr(t0.elapsed().as_secs_f64()))
             }
+            Control::Activated(l) => {
+                let t0 = Instant::now();
+                let (x_hat, u_c) = l.command(&y);
+                (x_hat, u_c, ControlStatus::lqr(t0.elapsed().as_secs_f64()))
+            }
         };
         summary_solver.add(&status);
         // 4. Acting torque.
         let mut u = pending.push(u_c);
-        if let Control::Lqg(l) = &mut control {
-            // The delayed command drives the activation; the muscles' torque acts now.
-            u = l.activation(u);
-        }
         let mut v = [0.0; 4];
         match scenario.noise.input {
             NoiseInput::State => {
@@ -426,6 +444,11 @@ pub fn run(
                 v[1] = eta[1];
                 u += eta;
             }
+        }
+        if let Some(m) = control.muscles() {
+            // The delayed command (plus the motor noise on it) drives the activation; the
+            // muscles' torque acts now.
+            u = m.activation(u);
         }
         let mut platform_a = 0.0;
         if perturbed {
@@ -484,14 +507,18 @@ pub fn run(
             break;
         }
         past_states.push(x);
-        x = match (&plant, &mut control) {
-            (Plant::Linear, Control::Lqg(l)) if platform_a != 0.0 => {
+        if let Control::Lqg(l) = &mut control {
+            let act = l.muscles.torque()[0];
+            l.advanced(act);
+        }
+        x = match (&plant, control.muscles()) {
+            (Plant::Linear, Some(m)) if platform_a != 0.0 => {
                 let u_eq = posture_model::platform::equivalent_torque(body, platform_a);
-                l.step_linear(&x, &(u + units.input_to_nd(&u_eq)))
+                m.step_linear(&x, &(u + units.input_to_nd(&u_eq)))
             }
-            (Plant::Linear, Control::Lqg(l)) => l.step_linear(&x, &u),
-            (Plant::Nonlinear(p), Control::Lqg(l)) => {
-                units.state_to_nd(&l.step_nonlinear(p, &units, &x_si, &u_si, platform_a))
+            (Plant::Linear, Some(m)) => m.step_linear(&x, &u),
+            (Plant::Nonlinear(p), Some(m)) => {
+                units.state_to_nd(&m.step_nonlinear(p, &units, &x_si, &u_si, platform_a))
             }
             (Plant::Linear, _) if platform_a != 0.0 => {
                 let u_eq = posture_model::platform::equivalent_torque(body, platform_a);
@@ -544,6 +571,7 @@ pub fn run(
         solver: summary_solver.finish(match &control {
             Control::Feedback(c) => c.name(),
             Control::Lqg(_) => "lqg",
+            Control::Activated(_) => "lqr",
         }),
         response,
     })

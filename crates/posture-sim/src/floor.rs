@@ -24,16 +24,26 @@
 //!
 //! `P` is [`posture_mpc::kalman_colored::steady_state_filter`], the covariance of the same
 //! filter the Kalman estimator runs.
+//!
+//! With muscle activation (the LQR with `controller.activation`, and the LQG) the plant state
+//! also holds the activation, and the motor noise is noise on the command
+//! ([`crate::muscle`]): `z = [x; a; η]` with the `F`, `Q` of
+//! [`posture_mpc::kalman_colored::activated_model`]. The floor is then that of the plant's
+//! true delays (the LQG's Padé model is its own approximation, not the plant's), and its
+//! filter measures only the body's four states (the LQG also measures the ankle torque, so
+//! its floor can be lower than this one).
 
-use nalgebra::SMatrix;
+use nalgebra::{Matrix6, Matrix6x2, SMatrix};
 use serde::{Deserialize, Serialize};
 
 use posture_model::DiscreteModel;
-use posture_mpc::kalman_colored::{augmented_model, steady_state_filter, ColoredNoise};
+use posture_mpc::kalman_colored::{
+    activated_model, augmented_model, steady_state_filter, ColoredNoise,
+};
 
 use crate::error::Result;
 use crate::noise;
-use crate::scenario::{NoiseInput, Scenario};
+use crate::scenario::{ControllerKind, NoiseInput, Scenario};
 
 /// The floor of one scenario, per joint, in degrees (SI angles; the JSON key is
 /// `predictability_floor_deg`).
@@ -80,25 +90,72 @@ pub fn prediction_error_covariance(
     noise: &ColoredNoise,
 ) -> Result<SMatrix<f64, 6, 6>> {
     let (f, _, q) = augmented_model(model, noise);
-    let (mut p, _) = steady_state_filter(&f, &q, noise.sensor_sigma)?;
+    propagated(&f, &q, noise.sensor_sigma, loop_delay_steps)
+}
+
+/// `P_L` for the model `(F, Q)` whose first four states are measured.
+fn propagated<const N: usize>(
+    f: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+    sensor_sigma: f64,
+    loop_delay_steps: usize,
+) -> Result<SMatrix<f64, N, N>> {
+    let (mut p, _) = steady_state_filter(f, q, sensor_sigma)?;
     for _ in 0..loop_delay_steps {
         p = f * p * f.transpose() + q;
     }
     Ok((p + p.transpose()) * 0.5)
 }
 
-/// The floor of a scenario on its own body, delays and noise.
-pub fn predictability_floor(scenario: &Scenario) -> Result<PredictabilityFloor> {
-    let (model, _) = DiscreteModel::dimensionless(&scenario.body, scenario.timing.dt_s)?;
-    let d = scenario.delays()?;
-    floor_of(&model, d.n_s + d.n_a, &noise_model(scenario))
+/// The plant of a scenario as the floor sees it: with or without muscles.
+enum FloorModel {
+    Body(DiscreteModel),
+    Muscles(Matrix6<f64>, Matrix6x2<f64>),
 }
 
-fn floor_of(model: &DiscreteModel, l: usize, noise: &ColoredNoise) -> Result<PredictabilityFloor> {
-    let p = prediction_error_covariance(model, l, noise)?;
+impl FloorModel {
+    fn of(scenario: &Scenario) -> Result<Self> {
+        let (model, units) = DiscreteModel::dimensionless(&scenario.body, scenario.timing.dt_s)?;
+        let c = &scenario.controller;
+        if c.activation || c.kind == ControllerKind::Lqg {
+            let (phi, gamma) = crate::muscle::pendulum_activation_zoh(scenario, &units)?;
+            Ok(Self::Muscles(phi, gamma))
+        } else {
+            Ok(Self::Body(model))
+        }
+    }
+
+    /// The `(ankle, hip)` variances of the prediction error across `l` steps.
+    fn angle_variances(&self, l: usize, noise: &ColoredNoise) -> Result<(f64, f64)> {
+        match self {
+            Self::Body(m) => {
+                let p = prediction_error_covariance(m, l, noise)?;
+                Ok((p[(0, 0)], p[(1, 1)]))
+            }
+            Self::Muscles(phi, gamma) => {
+                let (f, _, q) = activated_model(phi, gamma, noise);
+                let p = propagated(&f, &q, noise.sensor_sigma, l)?;
+                Ok((p[(0, 0)], p[(1, 1)]))
+            }
+        }
+    }
+}
+
+/// The floor of a scenario on its own body, delays and noise.
+pub fn predictability_floor(scenario: &Scenario) -> Result<PredictabilityFloor> {
+    let d = scenario.delays()?;
+    floor_of(
+        &FloorModel::of(scenario)?,
+        d.n_s + d.n_a,
+        &noise_model(scenario),
+    )
+}
+
+fn floor_of(model: &FloorModel, l: usize, noise: &ColoredNoise) -> Result<PredictabilityFloor> {
+    let (va, vh) = model.angle_variances(l, noise)?;
     Ok(PredictabilityFloor {
-        ankle: p[(0, 0)].max(0.0).sqrt().to_degrees(),
-        hip: p[(1, 1)].max(0.0).sqrt().to_degrees(),
+        ankle: va.max(0.0).sqrt().to_degrees(),
+        hip: vh.max(0.0).sqrt().to_degrees(),
     })
 }
 
@@ -122,7 +179,7 @@ pub const STANDABLE_FLOOR_DEG: f64 = 1.0;
 /// Search the noise level (bisection on a log scale; the floor grows monotonically with it)
 /// and the delay (over whole steps; the floor grows with the loop delay) for [`Standable`].
 pub fn standable(scenario: &Scenario) -> Result<Standable> {
-    let (model, _) = DiscreteModel::dimensionless(&scenario.body, scenario.timing.dt_s)?;
+    let model = FloorModel::of(scenario)?;
     let d = scenario.delays()?;
     let l = d.n_s + d.n_a;
     let target = STANDABLE_FLOOR_DEG;
@@ -157,10 +214,36 @@ pub fn standable(scenario: &Scenario) -> Result<Standable> {
     // The floor grows with the loop delay: propagate the filtered covariance two steps
     // (one each way) at a time, up to 2 s each way.
     let noise = noise_model(scenario);
-    let (f, _, q) = augmented_model(&model, &noise);
-    let mut p = prediction_error_covariance(&model, 0, &noise)?;
-    let mut max_delay = None;
     let max_steps = (2.0 / scenario.timing.dt_s).round() as usize;
+    let max_delay = match &model {
+        FloorModel::Body(m) => {
+            let (f, _, q) = augmented_model(m, &noise);
+            largest_delay(&f, &q, noise.sensor_sigma, max_steps, target)?
+        }
+        FloorModel::Muscles(phi, gamma) => {
+            let (f, _, q) = activated_model(phi, gamma, &noise);
+            largest_delay(&f, &q, noise.sensor_sigma, max_steps, target)?
+        }
+    }
+    .map(|n| n as f64 * scenario.timing.dt_s);
+    Ok(Standable {
+        target_deg: target,
+        max_noise: lo,
+        max_delay_each_s: max_delay,
+    })
+}
+
+/// The largest delay each way, in steps (up to `max_steps`), whose floor is at most
+/// `target_deg` on the worse joint; `None` when even zero delay exceeds it.
+fn largest_delay<const N: usize>(
+    f: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+    sensor_sigma: f64,
+    max_steps: usize,
+    target_deg: f64,
+) -> Result<Option<usize>> {
+    let mut p = propagated(f, q, sensor_sigma, 0)?;
+    let mut max_delay = None;
     for n in 0..=max_steps {
         if n > 0 {
             for _ in 0..2 {
@@ -168,15 +251,11 @@ pub fn standable(scenario: &Scenario) -> Result<Standable> {
             }
         }
         let worst = p[(0, 0)].max(p[(1, 1)]).max(0.0).sqrt().to_degrees();
-        if worst <= target {
-            max_delay = Some(n as f64 * scenario.timing.dt_s);
+        if worst <= target_deg {
+            max_delay = Some(n);
         } else {
             break;
         }
     }
-    Ok(Standable {
-        target_deg: target,
-        max_noise: lo,
-        max_delay_each_s: max_delay,
-    })
+    Ok(max_delay)
 }

@@ -34,6 +34,7 @@ pub mod fit;
 pub mod floor;
 pub mod limits;
 pub mod lqg;
+pub mod muscle;
 pub mod noise;
 pub mod overrides;
 pub mod perturbation;
@@ -59,7 +60,7 @@ pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
-    PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE, DEFAULT_NOISE_TAU_S, DEFAULT_Q,
-    NAMED_SCENARIOS, SMALL_STATE_NOISE,
+    PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE,
+    DEFAULT_NOISE_TAU_S, DEFAULT_Q, NAMED_SCENARIOS, SMALL_STATE_NOISE,
 };
 pub use summary::FallKind;

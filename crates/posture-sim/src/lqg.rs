@@ -3,19 +3,10 @@
 //!
 //! # What the plant does
 //!
-//! Per joint, the command `u_c(k)` issued at step `k` (held over one step) passes the **true,
-//! pure motor delay** `n_a dt` and then the **first-order muscle activation**
-//! `τ_a ȧ = u_d − a` (`controller.activation_tau_s`), and the activated torque `a` acts on
-//! the body. The activation is integrated exactly: with the delayed command `u_d(k)` held
-//! over `[k dt, (k+1) dt)`, `a(t) = u_d + (a(k) − u_d) e^{−(t − k dt)/τ_a}`, so
-//! `a(k+1) = α a(k) + (1 − α) u_d(k)`, `α = e^{−dt/τ_a}`. The linear plant advances the
-//! pendulum and the activation together by the exact zero-order hold of the 6-state
-//! `[[A_p, B_p], [0, −I/τ_a]]` (driven by `u_d`); the nonlinear plant evaluates the closed
-//! form of `a(t)` at every RK4 stage. Torques that are not commands (band-limited motor noise,
-//! perturbations: whatever the closed loop adds to "the torque acting during step k" on top
-//! of the activation) act directly on the body, held over the step; they do not pass the
-//! activation. The recorded torque of step `k` is the torque acting at `t = k dt`,
-//! `a(k)` plus those additions (the activation varies within the step).
+//! The muscles of [`crate::muscle`]: the delayed command (plus the band-limited motor noise,
+//! when the noise enters as torque: noise on the command) drives a first-order activation
+//! (`controller.activation_tau_s`), whose torque acts on the body; perturbations act
+//! directly.
 //!
 //! # What the LQG measures
 //!
@@ -41,15 +32,18 @@
 //! The design uses [`posture_mpc::LqgNoise::default`] (documented there); the scenario's
 //! noise levels are those of the simulated plant, not the LQG's assumptions.
 
-use nalgebra::{Matrix4x2, Matrix6, Matrix6x2, Vector2, Vector4, Vector6};
+use nalgebra::{Vector2, Vector4};
 
 use posture_model::{
-    DelayLine, DiscreteModel, ExtendedPlant, ExtendedSettings, LinearModel, Units, MAX_PADE_ORDER,
+    DelayLine, DiscreteModel, ExtendedPlant, ExtendedSettings, Units, MAX_PADE_ORDER,
 };
 use posture_mpc::lqg::{LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights};
 
 use crate::error::{Result, SimError};
-use crate::scenario::{ControllerKind, Delays, Noise, PlantKind, PlantSpec, Scenario};
+use crate::muscle::Muscles;
+use crate::scenario::{
+    ControllerKind, Delays, EstimatorKind, Noise, PlantKind, PlantSpec, Scenario,
+};
 
 /// Largest activation time constant accepted, s (a muscle is far faster; this only guards
 /// against typos such as milliseconds given as seconds).
@@ -83,10 +77,12 @@ pub fn mihelj2003() -> Scenario {
     s
 }
 
-/// Checks the LQG fields of `[controller]` (checked for every kind: the defaults are valid).
+/// Checks the muscle and LQG fields of `[controller]` (checked for every kind: the defaults
+/// are valid).
 ///
 /// # Errors
-/// [`SimError::InvalidParameter`] naming `controller.activation_tau_s` or
+/// [`SimError::InvalidParameter`] naming `controller.activation_tau_s`,
+/// `controller.activation` (with the NQR), `estimator` (exact with the LQR's activation) or
 /// `controller.pade_order`.
 pub fn validate(s: &Scenario) -> Result<()> {
     let c = &s.controller;
@@ -96,6 +92,22 @@ pub fn validate(s: &Scenario) -> Result<()> {
             "controller.activation_tau_s",
             tau,
             format!("a number of seconds in (0, {MAX_ACTIVATION_TAU_S}]"),
+        ));
+    }
+    if c.activation && c.kind == ControllerKind::Nqr {
+        return Err(SimError::invalid(
+            "controller.activation",
+            true,
+            "false with the nqr (its MPC prediction model has no activation state; the lqr \
+             and the lqg model the muscle)",
+        ));
+    }
+    if c.activation && c.kind == ControllerKind::Lqr && s.estimator == EstimatorKind::Exact {
+        return Err(SimError::invalid(
+            "estimator",
+            "exact",
+            "kalman with controller.activation = true (the activation and the motor noise are \
+             not measured: the Kalman predictor estimates them)",
         ));
     }
     if !(1..=MAX_PADE_ORDER).contains(&c.pade_order) {
@@ -148,21 +160,10 @@ pub fn design(s: &Scenario) -> Result<LqgDesign> {
 /// The LQG and the muscle activation of the plant, for one run (dimensionless units).
 pub(crate) struct LqgLoop {
     ctrl: LqgController,
-    /// Activation state `a(k)` of both joints, `M g L`.
-    act: Vector2<f64>,
     /// Past ankle activations for the measurement (`n_s` long).
     act_hist: DelayLine<f64>,
-    /// `e^{−dt/τ_a}`.
-    alpha: f64,
-    /// Activation time constant, s.
-    tau_s: f64,
-    /// Exact ZOH of pendulum + activation (6 states) driven by the delayed command.
-    phi: Matrix6<f64>,
-    gamma: Matrix6x2<f64>,
-    /// ZOH input matrix of the pendulum alone (for the torques that bypass the activation).
-    b_direct: Matrix4x2<f64>,
-    /// Most recent delayed command `u_d(k)`.
-    u_delayed: Vector2<f64>,
+    /// The plant's muscles ([`crate::muscle`]).
+    pub(crate) muscles: Muscles,
 }
 
 impl LqgLoop {
@@ -180,25 +181,11 @@ impl LqgLoop {
         let mut ctrl = design.controller(s.timing.dt_s)?;
         let held = design.held_state([q0[0], q0[1]], [u_hold[0], u_hold[1]])?;
         ctrl.set_prediction(held.as_slice())?;
-        let settings = ExtendedSettings {
-            motor_delay_s: 0.0,
-            ..extended_settings(s)?
-        };
-        let nd = LinearModel::linearize(&s.body)?.nondimensional(units)?;
-        let six = ExtendedPlant::new(&nd, &settings, units.beta)?;
-        let (phi, gamma) = six.discretize(s.timing.dt_s / units.beta)?;
         let d = s.delays()?;
-        let tau_s = s.controller.activation_tau_s;
         Ok(Self {
             ctrl,
-            act: u_hold,
             act_hist: DelayLine::new(d.n_s, u_hold[0]),
-            alpha: (-s.timing.dt_s / tau_s).exp(),
-            tau_s,
-            phi: Matrix6::from_fn(|i, j| phi[(i, j)]),
-            gamma: Matrix6x2::from_fn(|i, j| gamma[(i, j)]),
-            b_direct: model.b,
-            u_delayed: u_hold,
+            muscles: Muscles::new(s, model, units, u_hold)?,
         })
     }
 
@@ -209,7 +196,7 @@ impl LqgLoop {
         y: &Vector4<f64>,
         w_torque: f64,
     ) -> (Vector4<f64>, Vector2<f64>) {
-        let a_meas = self.act_hist.oldest_or(self.act[0]) + w_torque;
+        let a_meas = self.act_hist.oldest_or(self.muscles.torque()[0]) + w_torque;
         let u = self.ctrl.command(&[y[0], y[1], y[2], y[3], a_meas]);
         let e = self.ctrl.estimate();
         (
@@ -218,62 +205,8 @@ impl LqgLoop {
         )
     }
 
-    /// The torque the muscles produce at the start of step `k`, given the command that leaves
-    /// the motor delay now (`u_d(k)`): the activation `a(k)`.
-    pub(crate) fn activation(&mut self, u_delayed: Vector2<f64>) -> Vector2<f64> {
-        self.u_delayed = u_delayed;
-        self.act
-    }
-
-    /// Advance the linear plant (dimensionless) one step from `x`, with `u` the torque at the
-    /// start of the step (`a(k)` plus any direct torque); advances the activation too.
-    pub(crate) fn step_linear(&mut self, x: &Vector4<f64>, u: &Vector2<f64>) -> Vector4<f64> {
-        let direct = u - self.act;
-        let x6 = Vector6::new(x[0], x[1], x[2], x[3], self.act[0], self.act[1]);
-        let next = self.phi * x6 + self.gamma * self.u_delayed;
-        let xp = Vector4::new(next[0], next[1], next[2], next[3]) + self.b_direct * direct;
-        self.advance_activation();
-        xp
-    }
-
-    /// Advance the nonlinear plant (SI) one step of its `dt` with its RK4 substeps;
-    /// `u_si` the torque at the start of the step (N m), `units` to convert the activation,
-    /// `platform_a` the support-surface acceleration held over the step (m/s², 0 for none:
-    /// [`posture_model::platform::derivative`] is then the plain rigid-body derivative).
-    pub(crate) fn step_nonlinear(
-        &mut self,
-        plant: &posture_model::NonlinearPlant,
-        units: &Units,
-        x_si: &Vector4<f64>,
-        u_si: &Vector2<f64>,
-        platform_a: f64,
-    ) -> Vector4<f64> {
-        let derivative = |x: &Vector4<f64>, u: &Vector2<f64>| {
-            posture_model::platform::derivative(&plant.body, x, u, platform_a)
-        };
-        let a0 = units.input_from_nd(&self.act);
-        let ud = units.input_from_nd(&self.u_delayed);
-        let direct = u_si - a0;
-        let tau = self.tau_s;
-        let torque = |t: f64| ud + (a0 - ud) * (-t / tau).exp() + direct;
-        let n = plant.substeps.max(1);
-        let h = plant.dt / n as f64;
-        let mut x = *x_si;
-        for i in 0..n {
-            let t = i as f64 * h;
-            let (u0, um, u1) = (torque(t), torque(t + 0.5 * h), torque(t + h));
-            let k1 = derivative(&x, &u0);
-            let k2 = derivative(&(x + k1 * (0.5 * h)), &um);
-            let k3 = derivative(&(x + k2 * (0.5 * h)), &um);
-            let k4 = derivative(&(x + k3 * h), &u1);
-            x += (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (h / 6.0);
-        }
-        self.advance_activation();
-        x
-    }
-
-    fn advance_activation(&mut self) {
-        self.act_hist.push(self.act[0]);
-        self.act = self.act * self.alpha + self.u_delayed * (1.0 - self.alpha);
+    /// Record the activation of the step about to be advanced (the measured torque history).
+    pub(crate) fn advanced(&mut self, act_before: f64) {
+        self.act_hist.push(act_before);
     }
 }

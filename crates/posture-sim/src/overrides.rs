@@ -60,7 +60,11 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Initial state `[θ1, θ2, θ̇1, θ̇2]`, rad and rad/s.
     pub initial_state: Option<[f64; 4]>,
-    /// LQG muscle activation time constant, s.
+    /// Muscle activation for the LQR (`controller.activation`). Applied after `controller`,
+    /// which turns it off for the NQR ([`Scenario::set_controller_kind`]); `Some(true)` with
+    /// the NQR is then an error.
+    pub activation: Option<bool>,
+    /// Muscle activation time constant, s.
     pub activation_tau: Option<f64>,
     /// LQG Padé order of the delay model.
     pub pade_order: Option<usize>,
@@ -85,7 +89,9 @@ impl Overrides {
         set(&mut s.noise.input, &self.noise_input);
         set(&mut s.noise.sensor_sigma, &self.sensor_noise);
         set(&mut s.noise.tau_s, &self.noise_tau);
-        set(&mut s.controller.kind, &self.controller);
+        if let Some(kind) = self.controller {
+            s.set_controller_kind(kind);
+        }
         set(&mut s.controller.q, &self.q);
         set(&mut s.controller.r1, &self.r1);
         set(&mut s.controller.r2, &self.r2);
@@ -98,6 +104,7 @@ impl Overrides {
         set(&mut s.estimator, &self.estimator);
         set(&mut s.seed, &self.seed);
         set(&mut s.initial_state, &self.initial_state);
+        set(&mut s.controller.activation, &self.activation);
         set(&mut s.controller.activation_tau_s, &self.activation_tau);
         set(&mut s.controller.pade_order, &self.pade_order);
         set(&mut s.perturbation, &self.perturbation);

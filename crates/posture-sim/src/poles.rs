@@ -127,7 +127,8 @@ pub struct PoleReport {
 ///
 /// # Errors
 /// Invalid scenario; design errors; for the LQR with `noise.input = "torque"` an error
-/// naming `noise.input` (the report covers the white-state-noise Kalman filter only).
+/// naming `noise.input` (the report covers the white-state-noise Kalman filter only), and
+/// with `controller.activation` one naming it (the report covers the plant without muscles).
 pub fn pole_report(s: &Scenario) -> Result<PoleReport> {
     s.validate()?;
     match s.controller.kind {
@@ -195,6 +196,14 @@ pub fn lqg_report(d: &LqgDesign) -> PoleReport {
 }
 
 fn lqr_report(s: &Scenario) -> Result<PoleReport> {
+    if s.controller.activation {
+        return Err(SimError::invalid(
+            "controller.activation",
+            true,
+            "false for `poles` with the LQR (the report covers the LQR of the plant without \
+             muscles: `--activation off`)",
+        ));
+    }
     if s.noise.input == NoiseInput::Torque {
         return Err(SimError::invalid(
             "noise.input",

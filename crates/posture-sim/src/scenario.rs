@@ -171,9 +171,16 @@ pub struct ControllerSpec {
     pub nqr: NqrSettings,
     /// Settings of the Riccati solver (LQR gain, Kalman filter).
     pub riccati: RiccatiSettings,
-    /// Muscle activation time constant of the LQG, s (default 0.1; `kind = "lqg"` only):
-    /// the plant applies it between the delayed command and the joint torque, and the
-    /// LQG's design model has it.
+    /// Muscle activation for the LQR (default `false`, the first paper's plant, whose
+    /// torque acts at once): when `true`, a first-order activation of time constant
+    /// `activation_tau_s` lies between the delayed command and the joint torque, the motor
+    /// noise is noise on the command, and the LQR and its Kalman predictor model both
+    /// ([`crate::muscle`]). The LQG always has it; the NQR does not support it (its MPC
+    /// model has no activation state) and rejects `true`.
+    pub activation: bool,
+    /// Muscle activation time constant, s (default 0.1): of the LQG's plant and design
+    /// model, and of the LQR's with `activation = true`. The plant applies it between the
+    /// delayed command and the joint torque.
     pub activation_tau_s: f64,
     /// Order of the Padé approximation of the delay in the LQG's design model (1..=10,
     /// default 4; `kind = "lqg"` only). The plant always applies the true, pure delay.
@@ -191,6 +198,7 @@ impl Default for ControllerSpec {
             horizon_s: 4.0,
             nqr: NqrSettings::default(),
             riccati: RiccatiSettings::default(),
+            activation: false,
             activation_tau_s: posture_model::DEFAULT_ACTIVATION_TAU_S,
             pade_order: posture_model::extended::DEFAULT_PADE_ORDER,
         }
@@ -598,6 +606,16 @@ impl Scenario {
         crate::lqg::validate(self)?;
         crate::perturbation::validate_all(&self.perturbation, dt)?;
         Ok(())
+    }
+
+    /// Choose the controller. The NQR has no muscle activation model, so choosing it also
+    /// sets `controller.activation = false` (the scenario's summary line says which plant
+    /// ran); set `activation` after this to have the choice checked instead.
+    pub fn set_controller_kind(&mut self, kind: ControllerKind) {
+        self.controller.kind = kind;
+        if kind == ControllerKind::Nqr {
+            self.controller.activation = false;
+        }
     }
 
     /// Delays in steps.

@@ -176,7 +176,7 @@ pub fn run_sweep(
                 let mut tr = Vec::new();
                 for &m in &magnitudes {
                     let mut sc = base.clone();
-                    sc.controller.kind = kind;
+                    sc.set_controller_kind(kind);
                     sc.perturbation = vec![spec.perturbation(m)];
                     sc.validate()?;
                     let runs: Vec<Result<_>> = (0..spec.seeds as u64)

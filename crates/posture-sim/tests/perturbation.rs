@@ -18,7 +18,8 @@ fn p(text: &str) -> Perturbation {
     text.parse().unwrap()
 }
 
-/// Linear plant, LQR, no noise, exact predictor, the realistic body, 4 s.
+/// Linear plant, LQR without muscle activation, no noise, exact predictor, the realistic
+/// body, 4 s.
 fn linear_lqr(perturbations: Vec<Perturbation>) -> Scenario {
     Overrides {
         body: Some(Body::winter()),
@@ -27,6 +28,7 @@ fn linear_lqr(perturbations: Vec<Perturbation>) -> Scenario {
         plant: Some(PlantKind::Linear),
         base_of_support: Some(BaseOfSupport::Ignore),
         estimator: Some(EstimatorKind::Exact),
+        activation: Some(false),
         duration: Some(4.0),
         perturbation: Some(perturbations),
         ..Default::default()
@@ -200,6 +202,7 @@ fn nonlinear_platform_response_agrees_with_the_linear_one_when_small() {
             controller: Some(ControllerKind::Lqr),
             noise: Some(0.0),
             estimator: Some(EstimatorKind::Exact),
+            activation: Some(false),
             plant: Some(plant),
             duration: Some(3.0),
             perturbation: Some(vec![p(&format!("platform:pulse:{a}:1:0.2"))]),

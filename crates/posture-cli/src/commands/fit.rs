@@ -40,11 +40,12 @@ pub struct FitFlags {
     #[arg(value_name = "FILE", required = true)]
     pub files: Vec<PathBuf>,
     /// Parameters to fit, comma separated: q, delay (each way, s), noise, noise_tau (torque
-    /// noise only), sensor_noise.
+    /// noise only), sensor_noise, activation_tau (with muscle activation only).
     #[arg(long, value_name = "P1,P2", default_value = "q,delay,noise")]
     pub params: String,
     /// Bounds NAME=LO:HI of a parameter (repeatable), overriding the defaults (q 0.01:1000,
-    /// delay dt:0.25 s, noise 1e-5:0.1, noise_tau 0.01:100 s, sensor_noise 1e-6:0.1).
+    /// delay dt:0.25 s, noise 1e-5:0.1, noise_tau 0.01:100 s, sensor_noise 1e-6:0.1,
+    /// activation_tau 0.01:1 s).
     #[arg(long = "bound", value_name = "NAME=LO:HI")]
     pub bounds: Vec<String>,
     /// Largest number of evaluations (each simulates every seed once). Default 60.
@@ -202,7 +203,7 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
 fn parse_bound(s: &str) -> anyhow::Result<(FitParam, f64, f64)> {
     let bad = || {
         InputError(format!(
-            "invalid --bound = {s}: NAME=LO:HI with NAME one of q, delay, noise, noise_tau, sensor_noise and LO < HI numbers"
+            "invalid --bound = {s}: NAME=LO:HI with NAME one of q, delay, noise, noise_tau, sensor_noise, activation_tau and LO < HI numbers"
         ))
     };
     let (name, range) = s.split_once('=').ok_or_else(bad)?;

@@ -68,6 +68,7 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
         estimator: a.estimator.map(Into::into),
         seed: a.seed,
         initial_state,
+        activation: a.activation.map(Into::into),
         activation_tau: a.activation_tau,
         pade_order: a.pade_order,
         perturbation: perturbations(&a.perturb)?,
@@ -252,7 +253,12 @@ fn scenario_line(s: &Scenario) -> String {
         s.controller.q,
         s.controller.r1,
         s.controller.r2,
-        if s.controller.kind == ControllerKind::Nqr { format!(", p {}, look-ahead {} s", s.controller.cop_power, s.controller.horizon_s) } else { String::new() },
+        match s.controller.kind {
+            ControllerKind::Nqr => format!(", p {}, look-ahead {} s", s.controller.cop_power, s.controller.horizon_s),
+            ControllerKind::Lqr if s.controller.activation => format!(", muscle activation {} s", s.controller.activation_tau_s),
+            ControllerKind::Lqr => ", no muscle activation".to_string(),
+            ControllerKind::Lqg => format!(", muscle activation {} s", s.controller.activation_tau_s),
+        },
         s.delays.sensory_s,
         s.delays.motor_s,
         s.noise.sigma,
@@ -532,6 +538,10 @@ mod tests {
             "nonlinear",
             "--estimator",
             "exact",
+            "--activation",
+            "off",
+            "--activation-tau",
+            "0.3",
             "--body",
             "winter",
             "--seed",
@@ -560,6 +570,8 @@ mod tests {
         assert_eq!(s.body.name, "winter");
         assert_eq!(s.seed, 42);
         assert_eq!(s.initial_state, [0.01, -0.02, 0.0, 0.5]);
+        assert!(!s.controller.activation);
+        assert_eq!(s.controller.activation_tau_s, 0.3);
     }
 
     #[test]

@@ -108,6 +108,7 @@ class _ScenarioKeywords(TypedDict, total=False):
     estimator: _Estimator | None
     seed: int | None
     initial_state: _ArrayLike | None
+    activation: bool | None
     activation_tau: float | None
     pade_order: int | None
     perturbations: Sequence[str | dict[str, Any]] | None
@@ -173,8 +174,11 @@ class Scenario:
     def initial_state(self) -> tuple[float, float, float, float]:
         """rad, rad, rad/s, rad/s"""
     @property
+    def activation(self) -> bool:
+        """Whether the LQR's plant has muscle activation."""
+    @property
     def activation_tau(self) -> float:
-        """s (LQG)"""
+        """s (LQG, and LQR with ``activation``)"""
     @property
     def pade_order(self) -> int: ...
     @property

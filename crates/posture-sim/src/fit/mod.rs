@@ -169,6 +169,16 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
             "noise_tau only with torque noise (--noise-input torque): state noise is white",
         ));
     }
+    let has_muscle =
+        base.controller.activation || base.controller.kind == crate::scenario::ControllerKind::Lqg;
+    if settings.params.contains(&FitParam::ActivationTau) && !has_muscle {
+        return Err(SimError::invalid(
+            "params",
+            "activation_tau",
+            "activation_tau only with muscle activation (--activation on, or the lqg): the \
+             plant has none",
+        ));
+    }
     for w in [
         ("rms weight", settings.weights.rms),
         ("speed weight", settings.weights.speed),

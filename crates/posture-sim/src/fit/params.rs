@@ -21,16 +21,20 @@ pub enum FitParam {
     NoiseTau,
     /// The sensor-noise standard deviation (dimensionless), log scale.
     SensorNoise,
+    /// The muscle activation time constant, s, log scale (the LQR with
+    /// `controller.activation`, or the LQG).
+    ActivationTau,
 }
 
 impl FitParam {
     /// Every parameter, in the order of their names.
-    pub const ALL: [FitParam; 5] = [
+    pub const ALL: [FitParam; 6] = [
         FitParam::Q,
         FitParam::Delay,
         FitParam::Noise,
         FitParam::NoiseTau,
         FitParam::SensorNoise,
+        FitParam::ActivationTau,
     ];
 
     /// The name used by `--params` and in the reports.
@@ -41,6 +45,7 @@ impl FitParam {
             FitParam::Noise => "noise",
             FitParam::NoiseTau => "noise_tau",
             FitParam::SensorNoise => "sensor_noise",
+            FitParam::ActivationTau => "activation_tau",
         }
     }
 
@@ -48,7 +53,7 @@ impl FitParam {
     pub fn unit(self) -> &'static str {
         match self {
             FitParam::Q | FitParam::Noise | FitParam::SensorNoise => "dimensionless",
-            FitParam::Delay | FitParam::NoiseTau => "s",
+            FitParam::Delay | FitParam::NoiseTau | FitParam::ActivationTau => "s",
         }
     }
 
@@ -77,7 +82,9 @@ impl FitParam {
     /// Default bounds `(lo, hi)` for a scenario sampled at `dt_s`: `q` in [0.01, 1000]; the
     /// delay (each way) in [dt, 0.25] s (a loop delay up to 0.5 s, beyond every published
     /// estimate); `σ` in [1e-5, 0.1]; the torque-noise time constant in [0.01, 100] s (from
-    /// white to a drift slower than a 60 s trial); the sensor noise in [1e-6, 0.1].
+    /// white to a drift slower than a 60 s trial); the sensor noise in [1e-6, 0.1]; the
+    /// activation time constant in [0.01, 1] s (from a fast twitch to ten times the second
+    /// paper's 0.1 s).
     pub fn default_bounds(self, dt_s: f64) -> (f64, f64) {
         match self {
             FitParam::Q => (0.01, 1000.0),
@@ -85,6 +92,7 @@ impl FitParam {
             FitParam::Noise => (1e-5, 0.1),
             FitParam::NoiseTau => (0.01, 100.0),
             FitParam::SensorNoise => (1e-6, 0.1),
+            FitParam::ActivationTau => (0.01, 1.0),
         }
     }
 
@@ -96,6 +104,7 @@ impl FitParam {
             FitParam::Noise => s.noise.sigma,
             FitParam::NoiseTau => s.noise.tau_s,
             FitParam::SensorNoise => s.noise.sensor_sigma,
+            FitParam::ActivationTau => s.controller.activation_tau_s,
         }
     }
 
@@ -112,6 +121,7 @@ impl FitParam {
             FitParam::Noise => s.noise.sigma = v,
             FitParam::NoiseTau => s.noise.tau_s = v,
             FitParam::SensorNoise => s.noise.sensor_sigma = v,
+            FitParam::ActivationTau => s.controller.activation_tau_s = v,
         }
     }
 }
@@ -134,7 +144,7 @@ pub fn parse_params(list: &str) -> Result<Vec<FitParam>> {
         return Err(SimError::invalid(
             "params",
             list,
-            "at least one of q, delay, noise, noise_tau, sensor_noise",
+            "at least one of q, delay, noise, noise_tau, sensor_noise, activation_tau",
         ));
     }
     Ok(out)

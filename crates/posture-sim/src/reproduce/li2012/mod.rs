@@ -144,7 +144,7 @@ impl LiCondition {
         s.delays.sensory_s = sensory;
         s.delays.motor_s = motor;
         s.noise.sigma = sigma;
-        s.controller.kind = kind;
+        s.set_controller_kind(kind);
         s.plant.kind = PlantKind::Linear;
         s.plant.base_of_support = base_of_support;
         s.timing.duration_s = ctx.duration_s;

@@ -52,7 +52,7 @@ pub(super) fn plan_strategy(ctx: &Context<'_>, study: &mut Study) -> Result<Stra
         ("mihelj2003", ControllerKind::Nqr),
     ] {
         let mut base = Cond::paper(body).scenario()?;
-        base.controller.kind = controller;
+        base.set_controller_kind(controller);
         base.noise.sigma = 0.0;
         base.noise.sensor_sigma = 0.0;
         base.timing.duration_s = ctx.duration_s.min(STRATEGY_RUN_S);
