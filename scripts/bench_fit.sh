@@ -14,12 +14,15 @@ trial=${1:-../shared/data/bds/BDS00001.txt}
 cargo build --release -q -p posture-cli
 bin=target/release/posture-cli
 now() { date +%s.%N; }
+# The LQR: the default scenario (muscle activation, its motor noise); the NQR has no muscle
+# (choosing it turns the activation off) and starts from the earlier default's noise.
 for ctl in lqr nqr; do
+  if [ "$ctl" = lqr ]; then flags=(--controller lqr); else
+    flags=(--controller nqr --noise-input torque --noise 0.0025 --noise-tau 30); fi
   t0=$(now)
-  "$bin" simulate --controller "$ctl" --noise-input torque --noise 0.0025 --noise-tau 30 --seeds 10 >/dev/null
+  "$bin" simulate "${flags[@]}" --seeds 10 >/dev/null
   t1=$(now)
-  "$bin" fit "$trial" --controller "$ctl" --noise-input torque --noise 0.0025 --noise-tau 30 \
-    --params q,noise,noise_tau --seeds 10 --json > "/tmp/bench_fit_$ctl.json"
+  "$bin" fit "$trial" "${flags[@]}" --params q,noise,noise_tau --seeds 10 --json > "/tmp/bench_fit_$ctl.json"
   t2=$(now)
   python3 - "$ctl" "$t0" "$t1" "$t2" "/tmp/bench_fit_$ctl.json" <<'PY'
 import json, sys

@@ -2,12 +2,10 @@
 //! firm-surface trials of the two young adults in `shared/data/bds`), with the COP of both
 //! low-pass filtered at 10 Hz as the data set's was, over 20 seeds.
 //!
-//! The fitting issue's bar (RMS and mean speed within 15%, SDF critical time within 25% of the
-//! trials' mean) is **not** met: the model's COP is about 1.7 times too fast and 0.73 times too
-//! small (the README's default-scenario section). That is a finding, reported as the verdict of
-//! `realdata.default_scenario` by `posture-cli reproduce`, not an ignored test. This test guards
-//! the bounds the fitted default does meet against regressions (the earlier white-state-noise
-//! default swayed 12 times too fast).
+//! The fitting issue's bar: the default's AP COP RMS and mean speed within 15%, and its SDF
+//! critical time within 25%, of the trials' mean (20 seeds). The default is the LQR with
+//! first-order muscle activation fitted to these trials (the README's default-scenario
+//! section); without the muscle no fit met the bar (its COP moved 1.7 times too fast).
 
 mod common;
 
@@ -49,23 +47,20 @@ fn ratios(rec: &FeatureStats, sim: &FeatureStats) -> (f64, f64, f64) {
     )
 }
 
-/// What the fitted default does reach: the RMS within a factor 1.5 (the trials' own RMS spans
-/// 2.1-5.6 mm), the mean speed within a factor 2 (it was 12 with white state noise), the
-/// critical time within a factor 1.5 (the trials' own span 0.5-2.6 s).
-const DEFAULT_RMS_FACTOR: f64 = 1.5;
-const DEFAULT_SPEED_FACTOR: f64 = 2.0;
-const DEFAULT_CRITICAL_TIME_FACTOR: f64 = 1.5;
+/// The bar: RMS and mean speed within 15%, critical time within 25%.
+const RMS_REL: f64 = 0.15;
+const SPEED_REL: f64 = 0.15;
+const CRITICAL_TIME_REL: f64 = 0.25;
 
 #[test]
-fn the_fitted_default_sways_within_the_bounds_it_reaches() {
+fn the_fitted_default_sways_like_the_trials_it_was_fitted_to() {
     let Some((rec, sim)) = both() else { return };
     let (rms, speed, tc) = ratios(&rec, &sim);
     println!("simulated / recorded: RMS {rms:.3}, mean speed {speed:.3}, critical time {tc:.3}");
-    let within = |r: f64, f: f64| r <= f && r >= 1.0 / f;
-    assert!(within(rms, DEFAULT_RMS_FACTOR), "RMS ratio {rms}");
-    assert!(within(speed, DEFAULT_SPEED_FACTOR), "speed ratio {speed}");
+    assert!((rms - 1.0).abs() <= RMS_REL, "RMS ratio {rms}");
+    assert!((speed - 1.0).abs() <= SPEED_REL, "speed ratio {speed}");
     assert!(
-        within(tc, DEFAULT_CRITICAL_TIME_FACTOR),
+        (tc - 1.0).abs() <= CRITICAL_TIME_REL,
         "critical time ratio {tc}"
     );
 }

@@ -16,11 +16,13 @@ use common::{assert_success, bin, success_json};
 /// the simple poles; the fourfold Padé poles of the closed loop are not compared here).
 const EIG_TOL: f64 = 1e-7;
 
-/// An LQR design of the Winter body with white state noise (see
+/// An LQR design of the Winter body without muscles, with white state noise (see
 /// `lqr_json_reproduces_its_poles_through_the_log_map`).
 const LQR_WHITE_STATE_NOISE: &[&str] = &[
     "--controller",
     "lqr",
+    "--activation",
+    "off",
     "--body",
     "winter",
     "--noise-input",
@@ -196,7 +198,15 @@ fn plot_writes_the_three_pole_maps_and_bad_input_exits_2() {
 fn torque_noise_is_refused_by_name() {
     // The default young adult has band-limited torque noise, whose filter has six states; the
     // LQR report says so and exits 2 instead of reporting another filter's poles.
+    // Its muscle activation is refused first: the report covers the plant without muscles.
     let out = Command::new(bin()).args(["poles"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("controller.activation"), "{err}");
+    let out = Command::new(bin())
+        .args(["poles", "--activation", "off"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(

@@ -9,7 +9,7 @@ import posture
 def _linear(**kw):
     return posture.Scenario(
         body="winter", controller="lqr", noise=0.0, plant="linear",
-        base_of_support="ignore", estimator="exact", duration=4.0, **kw,
+        base_of_support="ignore", estimator="exact", activation=False, duration=4.0, **kw,
     )
 
 

@@ -79,7 +79,7 @@ def test_determinism_by_seed():
 
 
 def test_lqr_controller_and_estimators():
-    r = posture.simulate(**SHORT, controller="lqr", estimator="exact", sensor_noise=0.001, noise_input="torque")
+    r = posture.simulate(**SHORT, controller="lqr", estimator="exact", activation=False, sensor_noise=0.001, noise_input="torque")
     assert r.solver["controller"] == "lqr"
     assert r.scenario.controller == "lqr" and r.scenario.estimator == "exact"
     assert np.any(r.sensor_noise != 0)
@@ -108,9 +108,15 @@ def test_scenario_fields_and_replace():
     assert d["timing"]["dt_s"] == 0.01 and d["timing"]["duration_s"] == 60.0
     # The default young adult (fitted to the shared recordings, see the README).
     assert d["controller"]["kind"] == "lqr"
-    assert d["controller"]["q"] == 4.0 and d["controller"]["cop_power"] == 4
-    assert d["noise"]["sigma"] == 0.0025 and d["noise"]["input"] == "torque"
-    assert d["noise"]["tau_s"] == 30.0 and d["plant"]["kind"] == "nonlinear"
+    assert d["controller"]["q"] == 0.02 and d["controller"]["cop_power"] == 4
+    assert d["controller"]["activation"] is True and d["controller"]["activation_tau_s"] == 0.4
+    assert d["noise"]["sigma"] == 0.002 and d["noise"]["input"] == "torque"
+    assert d["noise"]["tau_s"] == 2.0 and d["plant"]["kind"] == "nonlinear"
+    assert posture.Scenario().activation and not posture.Scenario(controller="nqr").activation
+    with pytest.raises(ValueError, match="controller.activation"):
+        posture.Scenario(controller="nqr", activation=True)
+    with pytest.raises(ValueError, match="estimator"):
+        posture.Scenario(estimator="exact")
     li = posture.Scenario.named("li2012").to_dict()
     assert li["controller"]["kind"] == "nqr" and li["controller"]["q"] == 10.0
     assert li["noise"]["sigma"] == 0.01 and li["noise"]["input"] == "state"

@@ -60,7 +60,7 @@ pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
-    PlantKind, PlantSpec, Scenario, Timing, DEFAULT_NOISE,
+    PlantKind, PlantSpec, Scenario, Timing, DEFAULT_ACTIVATION_TAU_S, DEFAULT_NOISE,
     DEFAULT_NOISE_TAU_S, DEFAULT_Q, NAMED_SCENARIOS, SMALL_STATE_NOISE,
 };
 pub use summary::FallKind;

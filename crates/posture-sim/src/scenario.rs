@@ -301,23 +301,28 @@ pub struct Scenario {
 }
 
 /// The default scenario's motor noise: the stationary standard deviation of the band-limited
-/// joint-torque noise, in `M g L` (about 1.8 N m at the ankle of the 76 kg, 1.76 m `winter`
-/// body).
+/// noise on the motor command, in `M g L` (about 1.4 N m at the ankle of the 76 kg, 1.76 m
+/// `winter` body); it passes the muscle activation like the command.
 ///
-/// The default young adult is the fit (`posture-cli fit`, LQR, parameters `q`, `noise` and
-/// `noise_tau`, 10 seeds, delays held at 0.1 s each way) to the six eyes-open, firm-surface
-/// trials of the two young adults of the shared recordings (`data/bds` BDS00001-3 and
-/// BDS00139-141), rounded: the fit gave `q = 4.1-4.4` (the distance is flat in `q`),
-/// `σ = 0.00250`, `τ = 29.6-29.7 s`. The README
-/// gives the command, and what the fit does and does not match.
-pub const DEFAULT_NOISE: f64 = 0.0025;
+/// The default young adult is the fit (`posture-cli fit`, LQR with muscle activation,
+/// parameters `q`, `noise`, `noise_tau` and `activation_tau`, 10 seeds, delays held at 0.1 s
+/// each way) to the six eyes-open, firm-surface trials of the two young adults of the shared
+/// recordings (`data/bds` BDS00001-3 and BDS00139-141), rounded: from two starting points the
+/// fit gave `σ = 0.00199-0.00216`, `τ = 1.99-2.15 s`, `τ_a = 0.39-0.41 s` and `q = 0.018-0.18`
+/// (the distance is flat in `q`). The README gives the command, and what the fit does and
+/// does not match.
+pub const DEFAULT_NOISE: f64 = 0.002;
 
-/// The default scenario's torque-noise time constant, s (the fit's 29.7 s, rounded): the
-/// motor noise drifts over tens of seconds, slower than the body's sway.
-pub const DEFAULT_NOISE_TAU_S: f64 = 30.0;
+/// The default scenario's motor-noise time constant, s (the fit's 1.99-2.15 s, rounded).
+pub const DEFAULT_NOISE_TAU_S: f64 = 2.0;
 
-/// The default scenario's COP weight `q` (LQR; the fit's 4.1-4.4, rounded).
-pub const DEFAULT_Q: f64 = 4.0;
+/// The default scenario's COP weight `q` (LQR; the fit's best, 0.0175, rounded).
+pub const DEFAULT_Q: f64 = 0.02;
+
+/// The default scenario's muscle activation time constant, s (the fit's 0.39-0.41 s,
+/// rounded; four times the second paper's 0.1 s: the fitted lag stands for the whole
+/// muscle-tendon force response, not the activation alone).
+pub const DEFAULT_ACTIVATION_TAU_S: f64 = 0.4;
 
 /// The state-noise level of the `mihelj2003` scenario (white noise on the four states, the
 /// paper's `||ε||` at 0.1 s): small, so that the second paper's deterministic experiments
@@ -344,6 +349,8 @@ impl Default for Scenario {
             controller: ControllerSpec {
                 kind: ControllerKind::Lqr,
                 q: DEFAULT_Q,
+                activation: true,
+                activation_tau_s: DEFAULT_ACTIVATION_TAU_S,
                 ..ControllerSpec::default()
             },
             plant: PlantSpec::default(),
@@ -356,7 +363,7 @@ impl Default for Scenario {
 pub const NAMED_SCENARIOS: [(&str, &str); 3] = [
     (
         "young-adult",
-        "the default: a young adult standing quietly, fitted to the shared recordings (winter body, nonlinear plant, LQR q = 4, 0.1 s delays, band-limited motor noise 0.0025 M g L with a 30 s time constant)",
+        "the default: a young adult standing quietly, fitted to the shared recordings (winter body, nonlinear plant, LQR q = 0.02 with 0.4 s muscle activation, 0.1 s delays, band-limited motor noise 0.002 M g L with a 2 s time constant)",
     ),
     (
         "li2012",

@@ -38,6 +38,14 @@ fn winter(noise: f64, input: NoiseInput, sensor: f64, controller: ControllerKind
     })
 }
 
+/// [`winter`] with the LQR's muscle activation (the default young adult's 0.4 s).
+fn with_muscle(mut s: Scenario) -> Scenario {
+    s.controller.activation = true;
+    s.controller.activation_tau_s = posture_sim::DEFAULT_ACTIVATION_TAU_S;
+    s.validate().expect("valid scenario");
+    s
+}
+
 /// Relative agreement asked of the floor against the Monte Carlo: 2% (the figure).
 /// The Monte Carlo has 4000 runs of 8 error samples each; with 2000 runs (the figure)
 /// the spread between seed sets was up to 2.5% on one joint, more than the 0.56% that
@@ -97,6 +105,10 @@ fn the_floor_matches_a_monte_carlo_of_the_best_predictor() {
             "band-limited torque noise",
             winter(0.01, NoiseInput::Torque, 0.0, ControllerKind::Lqr),
         ),
+        (
+            "motor noise through the muscle activation",
+            with_muscle(winter(0.01, NoiseInput::Torque, 0.0, ControllerKind::Lqr)),
+        ),
     ] {
         let floor = predictability_floor(&s).unwrap();
         let mc = monte_carlo_floor(&s);
@@ -112,8 +124,13 @@ fn the_floor_matches_a_monte_carlo_of_the_best_predictor() {
 
 #[test]
 fn no_controller_sways_less_than_the_floor() {
-    for controller in [ControllerKind::Lqr, ControllerKind::Nqr] {
+    for (controller, muscle) in [
+        (ControllerKind::Lqr, false),
+        (ControllerKind::Nqr, false),
+        (ControllerKind::Lqr, true),
+    ] {
         let base = winter(0.005, NoiseInput::State, 0.0, controller);
+        let base = if muscle { with_muscle(base) } else { base };
         let floor = predictability_floor(&base).unwrap();
         for seed in 0..20 {
             let mut s = Scenario {

@@ -183,7 +183,7 @@ pub fn plan<'a>(ctx: &Context<'_>, study: &mut Study) -> Result<Vec<Pending<'a>>
         return Ok(Vec::new());
     }
     // As long as the recordings even in the quick study: the default LQR is cheap, and its
-    // slow motor noise (30 s) makes a shorter run sway less.
+    // slow motor noise (2 s) and long SDF lags need the whole trial's length.
     let mut s = Scenario::default();
     s.timing.duration_s = ctx.duration_s.max(recorded_duration_s(ctx));
     let ids = study.seeds(&s, ctx.seeds, true);
@@ -217,7 +217,8 @@ fn default_scenario(
             .collect::<Vec<_>>(),
     );
     let statement = "The default scenario (`posture-cli simulate` with no flags: the fitted young \
-        adult, winter body, LQR q = 4, band-limited motor noise, 0.1 s delays each way) sways like \
+        adult, winter body, LQR q = 0.02 with 0.4 s muscle activation, band-limited motor noise, \
+        0.1 s delays each way) sways like \
         the shared recordings of two young adults (eyes open, firm surface): AP RMS, mean speed, \
         mean frequency, the SDF's critical point, and the joint-angle SDs. Ours: the AP RMS, mm.";
     if ctx.recordings.is_empty() {
@@ -386,8 +387,9 @@ pub(crate) fn fig9_fit(
             ("q 15, 125 ms, noise 0.005 (mean, range)", &sim),
         ));
     }
-    // This project's fit of the same trials: LQR, band-limited motor noise, body scaled to the
-    // subject, q, noise and noise_tau free (the default scenario's fit, for one subject).
+    // This project's fit of the same trials: the default's LQR with muscle activation,
+    // band-limited motor noise, body scaled to the subject, q, noise and noise_tau free (the
+    // default scenario's fit, for one subject).
     let mut base = Scenario::default();
     if let (Some(h), Some(m)) = (subject.height_m, subject.mass_kg) {
         if let Ok(b) = posture_model::Body::from_height_mass(h, m) {
@@ -425,7 +427,8 @@ pub(crate) fn fig9_fit(
         "subject",
         DelayReading::EachWay,
         format!(
-            "this project's fit instead: LQR, band-limited motor noise, body scaled to the subject, 100 ms each way; {}",
+            "this project's fit instead: LQR with the default's {} s muscle activation, band-limited motor noise, body scaled to the subject, 100 ms each way; {}",
+            base.controller.activation_tau_s,
             params.join(", ")
         ),
         fe,
@@ -441,14 +444,21 @@ pub(crate) fn fig9_fit(
         (&format!("fit: {}", params.join(", ")), &fsim),
     ));
     let name = "li2012_fig9_fit".to_string();
+    // The verdict is the paper's model's: this project's fit is a comparison, not the
+    // paper's controller, so it does not enter it (the `why` says so).
+    let paper_verdict = super::verdict::Verdict::combine(
+        conditions[..conditions.len() - 1].iter().map(|c| c.verdict),
+    );
     let mut claim = Claim::from_conditions(
         "li2012.fig9_fit",
         "li2012",
         statement,
         json!("close match (no number given)"),
         conditions,
-        "",
+        "The verdict is that of the paper's q = 15, 125 ms, noise 0.005; this project's fit \
+         (the last condition) is shown for comparison and does not enter it.",
     );
+    claim.verdict = paper_verdict;
     claim.figures = vec![name.clone()];
     let fig = Figure {
         name,
