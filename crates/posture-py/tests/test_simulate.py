@@ -10,8 +10,9 @@ JOINT_KEYS = {"mean_abs_deg", "l2_over_n_deg", "max_abs_deg", "rms_deg", "energy
 
 
 def test_shapes_and_units():
-    # White state noise: the acting torque is exactly the delayed command (torque noise adds).
-    r = posture.simulate(**SHORT, seed=1, plant="linear", noise_input="state")
+    # White state noise, no muscle: the acting torque is exactly the delayed command (torque
+    # noise adds; the muscle lags it, see test_the_muscle_lags_the_delayed_command).
+    r = posture.simulate(**SHORT, seed=1, plant="linear", noise_input="state", activation=False)
     n = 100
     assert isinstance(r, posture.SimulationResult) and isinstance(r, posture.RunSummary)
     assert r.steps == n and not r.fell and r.fell_at_s is None and r.fall_reason is None
@@ -39,6 +40,20 @@ def test_shapes_and_units():
     # Motor delay 0.1 s: the torque is the command issued 10 steps earlier, zero before.
     np.testing.assert_array_equal(r.torques[:10], 0.0)
     np.testing.assert_array_equal(r.torques[10:], r.commands[:-10])
+
+
+def test_the_muscle_lags_the_delayed_command():
+    # The default's muscle (white state noise, so no motor noise on the command): the recorded
+    # torque a(k) follows a(k+1) = alpha a(k) + (1 - alpha) u_c(k - n_a), alpha = exp(-dt/tau).
+    r = posture.simulate(**SHORT, seed=1, plant="linear", noise_input="state")
+    s = posture.Scenario(**SHORT, plant="linear", noise_input="state")
+    assert s.activation and s.activation_tau == 0.4
+    alpha = np.exp(-0.01 / 0.4)
+    ud = np.vstack([np.zeros((10, 2)), r.commands[:-10]])
+    np.testing.assert_allclose(
+        r.torques[1:], alpha * r.torques[:-1] + (1 - alpha) * ud[:-1], rtol=1e-12, atol=1e-12
+    )
+    assert np.abs(r.torques - ud).max() > 0.1 * np.abs(ud).max()
 
 
 def test_metrics_and_solver_dicts():
