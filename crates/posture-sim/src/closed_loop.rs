@@ -23,10 +23,12 @@
 //!    the foot's frame), the equivalent torque `-a Pᵀ` through `B` on the linear plant, and the
 //!    term `E a` in the linearized COP.
 //!
-//!    With the LQG (`controller.kind = "lqg"`) steps 2-3 are the LQG's own observer on the
-//!    outputs (angles, rates, ankle torque), and `u_c(k - n_a)` drives the muscle
-//!    activation instead: `u(k)` is the activation `a(k)` plus the same additions, see
-//!    [`crate::lqg`].
+//!    With muscles (the LQG, `controller.kind = "lqg"`, and the LQR with
+//!    `controller.activation`), `u_c(k - n_a)` plus the torque noise is the input of the
+//!    muscle activation instead, and `u(k)` is the activation `a(k)` plus the perturbations
+//!    ([`crate::muscle`]); steps 2-3 are then the LQG's own observer on the outputs (angles,
+//!    rates, ankle torque, [`crate::lqg`]), or the LQR's eight-state Kalman predictor
+//!    ([`crate::muscle::ActivatedLqrLoop`]).
 //! 5. The COP at step `k` is computed from `x(k)` and `u(k)` (linearized for the linear
 //!    plant, the foot balance of [`posture_model::cop`] for the nonlinear one); the step is
 //!    recorded; then the plant advances to `x(k+1)`, with the state noise added.
