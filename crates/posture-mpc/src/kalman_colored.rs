@@ -106,6 +106,21 @@ impl ColoredNoise {
     }
 }
 
+/// The per-step process-noise covariance `Q` of a model whose first four states are the
+/// body's (white state noise) and whose last two are the torque noise `η` (its innovation).
+fn process_covariance<const N: usize>(noise: &ColoredNoise) -> SMatrix<f64, N, N> {
+    let a = noise.torque_ar;
+    let mut q = SMatrix::<f64, N, N>::zeros();
+    let sw2 = noise.state_sigma * noise.state_sigma;
+    let se2 = (1.0 - a * a) * noise.torque_sigma * noise.torque_sigma;
+    for i in 0..4 {
+        q[(i, i)] = sw2;
+    }
+    q[(N - 2, N - 2)] = se2;
+    q[(N - 1, N - 1)] = se2;
+    q
+}
+
 /// `(F, G, Q)` of the augmented model.
 pub fn augmented_model(
     model: &DiscreteModel,
@@ -119,15 +134,7 @@ pub fn augmented_model(
     f[(5, 5)] = a;
     let mut g = SMatrix::<f64, 6, 2>::zeros();
     g.fixed_view_mut::<4, 2>(0, 0).copy_from(&model.b);
-    let mut q = Matrix6::zeros();
-    let sw2 = noise.state_sigma * noise.state_sigma;
-    let se2 = (1.0 - a * a) * noise.torque_sigma * noise.torque_sigma;
-    for i in 0..4 {
-        q[(i, i)] = sw2;
-    }
-    q[(4, 4)] = se2;
-    q[(5, 5)] = se2;
-    (f, g, q)
+    (f, g, process_covariance(noise))
 }
 
 /// `(F, G, Q)` of the eight-state model with muscle activation (module docs): `phi`, `gamma`
@@ -147,15 +154,7 @@ pub fn activated_model(
     f[(7, 7)] = a;
     let mut g = SMatrix::<f64, 8, 2>::zeros();
     g.fixed_view_mut::<6, 2>(0, 0).copy_from(gamma);
-    let mut q = Matrix8::zeros();
-    let sw2 = noise.state_sigma * noise.state_sigma;
-    let se2 = (1.0 - a * a) * noise.torque_sigma * noise.torque_sigma;
-    for i in 0..4 {
-        q[(i, i)] = sw2;
-    }
-    q[(6, 6)] = se2;
-    q[(7, 7)] = se2;
-    (f, g, q)
+    (f, g, process_covariance(noise))
 }
 
 /// The steady state of the filter Riccati recursion for `z` measured by `y = [I 0] z + v`:

@@ -231,7 +231,8 @@ impl Estimator {
 /// The controller of a run: state feedback on the estimator's prediction, or the LQG on
 /// the outputs (with its own observer; the plant then applies the muscle activation).
 enum Control {
-    Feedback(Box<dyn posture_mpc::Controller>),
+    /// State feedback on the estimator's prediction.
+    Feedback(Box<dyn posture_mpc::Controller>, Estimator),
     Lqg(Box<crate::lqg::LqgLoop>),
     /// The LQR with muscle activation (`controller.activation`), with its own predictor.
     Activated(Box<crate::muscle::ActivatedLqrLoop>),
@@ -241,7 +242,7 @@ impl Control {
     /// The plant's muscles, when it has them.
     fn muscles(&mut self) -> Option<&mut crate::muscle::Muscles> {
         match self {
-            Control::Feedback(_) => None,
+            Control::Feedback(..) => None,
             Control::Lqg(l) => Some(&mut l.muscles),
             Control::Activated(l) => Some(&mut l.muscles),
         }
@@ -279,11 +280,6 @@ pub fn run(
     let delays = scenario.delays()?;
     let lqg = scenario.controller.kind == crate::scenario::ControllerKind::Lqg;
     let activated = scenario.controller.activation && !lqg;
-    let mut controller = if lqg || activated {
-        None
-    } else {
-        Some(crate::controllers::build(scenario, &model)?)
-    };
     let body = &scenario.body;
     let plant = match scenario.plant.kind {
         PlantKind::Linear => Plant::Linear,
@@ -304,31 +300,6 @@ pub fn run(
         scenario.noise.tau_s,
         scenario.timing.dt_s,
     );
-    let mut estimator = match (scenario.estimator, scenario.noise.input) {
-        (EstimatorKind::Exact, _) => Estimator::Exact(Box::new(ExactPredictor {
-            model,
-            delays,
-            history: DelayLine::new(delays.n_s + delays.n_a, Vector2::zeros()),
-        })),
-        (EstimatorKind::Kalman, NoiseInput::State) => {
-            let noise = KalmanNoise {
-                process_covariance: crate::noise::state_covariance(
-                    scenario.noise.sigma,
-                    scenario.timing.dt_s,
-                ),
-                riccati: scenario.controller.riccati,
-                ..KalmanNoise::state(0.0, scenario.noise.sensor_sigma)
-            };
-            Estimator::Kalman(Box::new(KalmanPredictor::new(&model, delays, &noise)?))
-        }
-        (EstimatorKind::Kalman, NoiseInput::Torque) => {
-            let noise = crate::floor::noise_model(scenario);
-            Estimator::Colored(Box::new(ColoredKalmanPredictor::new(
-                &model, delays, &noise,
-            )?))
-        }
-    };
-
     let n = scenario.steps();
     let x0 = units.state_to_nd(&Vector4::from(scenario.initial_state));
     let mut x = x0;
@@ -340,25 +311,30 @@ pub fn run(
             units.input_to_nd(&posture_model::dynamics::holding_torque(body, &q0))
         }
     };
-    // The estimator knows the held history.
-    match &mut estimator {
-        Estimator::Kalman(k) => **k = (**k).clone().with_initial_estimate(x_hist),
-        Estimator::Colored(k) => **k = (**k).clone().with_initial_estimate(x_hist),
-        Estimator::Exact(_) => {}
-    }
-    for _ in 0..=delays.n_s + delays.n_a {
-        estimator.commanded(&u_hold);
-    }
-    // The LQG (controller.kind = "lqg") runs on the outputs with its own observer, and the
-    // plant applies its activation (crate::lqg).
-    let mut control = match controller.take() {
-        Some(c) => Control::Feedback(c),
-        None if activated => Control::Activated(Box::new(crate::muscle::ActivatedLqrLoop::new(
-            scenario, &model, &units, x_hist, u_hold,
-        )?)),
-        None => Control::Lqg(Box::new(crate::lqg::LqgLoop::new(
+    // The LQG (controller.kind = "lqg") runs on the outputs with its own observer, the LQR
+    // with activation on its own eight-state predictor, and the plant applies their muscles
+    // (crate::muscle); only state feedback uses the estimators above.
+    let mut control = if lqg {
+        Control::Lqg(Box::new(crate::lqg::LqgLoop::new(
             scenario, &model, &units, q0, u_hold,
-        )?)),
+        )?))
+    } else if activated {
+        Control::Activated(Box::new(crate::muscle::ActivatedLqrLoop::new(
+            scenario, &model, &units, x_hist, u_hold,
+        )?))
+    } else {
+        let controller = crate::controllers::build(scenario, &model)?;
+        let mut estimator = estimator(scenario, &model, delays)?;
+        // The estimator knows the held history.
+        match &mut estimator {
+            Estimator::Kalman(k) => **k = (**k).clone().with_initial_estimate(x_hist),
+            Estimator::Colored(k) => **k = (**k).clone().with_initial_estimate(x_hist),
+            Estimator::Exact(_) => {}
+        }
+        for _ in 0..=delays.n_s + delays.n_a {
+            estimator.commanded(&u_hold);
+        }
+        Control::Feedback(controller, estimator)
     };
     // Ring of true states for the sensory delay (x(k - n_s) .. x(k - 1)).
     let mut past_states = DelayLine::new(delays.n_s, x_hist);
@@ -404,7 +380,7 @@ pub fn run(
         let y = delayed + Vector4::from(w);
         // 2-3. Estimate and command.
         let (x_hat, u_c, status) = match &mut control {
-            Control::Feedback(controller) => {
+            Control::Feedback(controller, estimator) => {
                 let x_hat = estimator.update(&y)?;
                 let t0 = Instant::now();
                 let (u_c, mut status) = controller.command(&x_hat)?;
@@ -510,8 +486,7 @@ pub fn run(
         }
         past_states.push(x);
         if let Control::Lqg(l) = &mut control {
-            let act = l.muscles.torque()[0];
-            l.advanced(act);
+            l.record_activation();
         }
         x = match (&plant, control.muscles()) {
             (Plant::Linear, Some(m)) if platform_a != 0.0 => {
@@ -571,11 +546,39 @@ pub fn run(
         metrics,
         sdf_curve,
         solver: summary_solver.finish(match &control {
-            Control::Feedback(c) => c.name(),
+            Control::Feedback(c, _) => c.name(),
             Control::Lqg(_) => "lqg",
             Control::Activated(_) => "lqr",
         }),
         response,
+    })
+}
+
+/// The delay-compensating estimator of a state-feedback run, started at rest.
+fn estimator(scenario: &Scenario, model: &DiscreteModel, delays: DelaySteps) -> Result<Estimator> {
+    Ok(match (scenario.estimator, scenario.noise.input) {
+        (EstimatorKind::Exact, _) => Estimator::Exact(Box::new(ExactPredictor {
+            model: *model,
+            delays,
+            history: DelayLine::new(delays.n_s + delays.n_a, Vector2::zeros()),
+        })),
+        (EstimatorKind::Kalman, NoiseInput::State) => {
+            let noise = KalmanNoise {
+                process_covariance: crate::noise::state_covariance(
+                    scenario.noise.sigma,
+                    scenario.timing.dt_s,
+                ),
+                riccati: scenario.controller.riccati,
+                ..KalmanNoise::state(0.0, scenario.noise.sensor_sigma)
+            };
+            Estimator::Kalman(Box::new(KalmanPredictor::new(model, delays, &noise)?))
+        }
+        (EstimatorKind::Kalman, NoiseInput::Torque) => {
+            let noise = crate::floor::noise_model(scenario);
+            Estimator::Colored(Box::new(ColoredKalmanPredictor::new(
+                model, delays, &noise,
+            )?))
+        }
     })
 }
 

@@ -4,7 +4,7 @@
 
 use nalgebra::Matrix2x4;
 use posture_model::DiscreteModel;
-use posture_mpc::lqr::{self, Lqr, LqrWeights};
+use posture_mpc::lqr::{self, Lqr};
 use posture_mpc::nqr::{Nqr, NqrWeights};
 use posture_mpc::Controller;
 
@@ -15,12 +15,7 @@ use crate::scenario::{ControllerKind, Scenario};
 /// weights (stage cost `q COP² + r1 u1² + r2 u2²`), with the scenario's Riccati settings.
 pub fn lqr_gain(scenario: &Scenario, model: &DiscreteModel) -> Result<Matrix2x4<f64>> {
     let c = &scenario.controller;
-    let weights = LqrWeights {
-        q: c.q,
-        r1: c.r1,
-        r2: c.r2,
-    };
-    Ok(lqr::design_with(model, &weights, &c.riccati)?.gain)
+    Ok(lqr::design_with(model, &c.lqr_weights(), &c.riccati)?.gain)
 }
 
 /// Build the scenario's controller on the dimensionless discrete model.

@@ -147,11 +147,7 @@ pub fn design(s: &Scenario) -> Result<LqgDesign> {
     let c = &s.controller;
     Ok(LqgDesign::new(
         &plant,
-        &LqgWeights {
-            q: c.q,
-            r1: c.r1,
-            r2: c.r2,
-        },
+        &LqgWeights::from(c.lqr_weights()),
         &LqgNoise::default(),
         &LqgSettings { riccati: c.riccati },
     )?)
@@ -205,8 +201,9 @@ impl LqgLoop {
         )
     }
 
-    /// Record the activation of the step about to be advanced (the measured torque history).
-    pub(crate) fn advanced(&mut self, act_before: f64) {
-        self.act_hist.push(act_before);
+    /// Record the ankle activation of the step about to be advanced (the measured torque
+    /// history); call before the muscles advance.
+    pub(crate) fn record_activation(&mut self) {
+        self.act_hist.push(self.muscles.torque()[0]);
     }
 }

@@ -33,7 +33,7 @@ use nalgebra::{Matrix4x2, Matrix6, Matrix6x2, SVector, Vector2, Vector4, Vector6
 
 use posture_model::{DiscreteModel, ExtendedPlant, ExtendedSettings, LinearModel, Units};
 use posture_mpc::kalman_colored::ActivatedKalmanPredictor;
-use posture_mpc::lqr::{design_activated, ActivatedLqrDesign, LqrWeights};
+use posture_mpc::lqr::{design_activated, ActivatedLqrDesign};
 
 use crate::error::Result;
 use crate::scenario::Scenario;
@@ -87,8 +87,19 @@ impl Muscles {
         u_hold: Vector2<f64>,
     ) -> Result<Self> {
         let (phi, gamma) = pendulum_activation_zoh(s, units)?;
+        Ok(Self::with_zoh(s, model, phi, gamma, u_hold))
+    }
+
+    /// As [`Self::new`] with the ZOH `(phi, gamma)` of [`pendulum_activation_zoh`] given.
+    fn with_zoh(
+        s: &Scenario,
+        model: &DiscreteModel,
+        phi: Matrix6<f64>,
+        gamma: Matrix6x2<f64>,
+        u_hold: Vector2<f64>,
+    ) -> Self {
         let tau_s = s.controller.activation_tau_s;
-        Ok(Self {
+        Self {
             act: u_hold,
             alpha: (-s.timing.dt_s / tau_s).exp(),
             tau_s,
@@ -96,7 +107,7 @@ impl Muscles {
             gamma,
             b_direct: model.b,
             input: u_hold,
-        })
+        }
     }
 
     /// The activated torque `a(k)` now.
@@ -172,14 +183,22 @@ impl Muscles {
 pub fn activated_lqr_design(s: &Scenario) -> Result<ActivatedLqrDesign> {
     let (model, units) = crate::closed_loop::discrete_model(s)?;
     let (phi, gamma) = pendulum_activation_zoh(s, &units)?;
+    design_on(s, &model, &phi, &gamma)
+}
+
+fn design_on(
+    s: &Scenario,
+    model: &DiscreteModel,
+    phi: &Matrix6<f64>,
+    gamma: &Matrix6x2<f64>,
+) -> Result<ActivatedLqrDesign> {
     let c = &s.controller;
-    let weights = LqrWeights {
-        q: c.q,
-        r1: c.r1,
-        r2: c.r2,
-    };
     Ok(design_activated(
-        &model, &phi, &gamma, &weights, &c.riccati,
+        model,
+        phi,
+        gamma,
+        &c.lqr_weights(),
+        &c.riccati,
     )?)
 }
 
@@ -200,8 +219,8 @@ impl ActivatedLqrLoop {
         x_hist: Vector4<f64>,
         u_hold: Vector2<f64>,
     ) -> Result<Self> {
-        let design = activated_lqr_design(s)?;
         let (phi, gamma) = pendulum_activation_zoh(s, units)?;
+        let design = design_on(s, model, &phi, &gamma)?;
         let mut z0 = SVector::<f64, 8>::zeros();
         z0.fixed_rows_mut::<4>(0).copy_from(&x_hist);
         z0.fixed_rows_mut::<2>(4).copy_from(&u_hold);
@@ -216,7 +235,7 @@ impl ActivatedLqrLoop {
         Ok(Self {
             design,
             predictor,
-            muscles: Muscles::new(s, model, units, u_hold)?,
+            muscles: Muscles::with_zoh(s, model, phi, gamma, u_hold),
         })
     }
 

@@ -40,7 +40,7 @@ use serde::Serialize;
 use posture_model::StateBlock;
 use posture_mpc::kalman::{KalmanNoise, KalmanPredictor};
 use posture_mpc::lqg::LqgDesign;
-use posture_mpc::lqr::{self, LqrWeights};
+use posture_mpc::lqr;
 
 use crate::error::{Result, SimError};
 use crate::scenario::{ControllerKind, EstimatorKind, NoiseInput, Scenario};
@@ -214,12 +214,7 @@ fn lqr_report(s: &Scenario) -> Result<PoleReport> {
     }
     let (model, units) = crate::closed_loop::discrete_model(s)?;
     let c = &s.controller;
-    let weights = LqrWeights {
-        q: c.q,
-        r1: c.r1,
-        r2: c.r2,
-    };
-    let design = lqr::design_with(&model, &weights, &c.riccati)?;
+    let design = lqr::design_with(&model, &c.lqr_weights(), &c.riccati)?;
     let a = DMatrix::from_fn(4, 4, |i, j| model.a[(i, j)]);
     let bm = DMatrix::from_fn(4, 2, |i, j| model.b[(i, j)]);
     let k = DMatrix::from_fn(2, 4, |i, j| design.gain[(i, j)]);

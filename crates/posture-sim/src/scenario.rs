@@ -187,6 +187,18 @@ pub struct ControllerSpec {
     pub pade_order: usize,
 }
 
+impl ControllerSpec {
+    /// The LQR weights `q`, `r1`, `r2` of this controller (the LQR, the NQR's terminal LQR
+    /// and the LQR with activation share them).
+    pub fn lqr_weights(&self) -> posture_mpc::lqr::LqrWeights {
+        posture_mpc::lqr::LqrWeights {
+            q: self.q,
+            r1: self.r1,
+            r2: self.r2,
+        }
+    }
+}
+
 impl Default for ControllerSpec {
     fn default() -> Self {
         Self {
