@@ -90,8 +90,9 @@ pub struct StepRecord {
     pub measurement: [f64; 4],
     /// Command `u_c(k)` issued at step `k` (acts at `k + n_a`).
     pub command: [f64; 2],
-    /// Torque acting on the body during step `k` (delayed command plus torque noise plus any
-    /// active ankle and hip perturbations; a platform acceleration is not a joint torque and
+    /// Torque acting on the body during step `k`: the delayed command plus the torque noise,
+    /// or with muscles the activation that sum drives (step 4 of the module docs), plus any
+    /// active ankle and hip perturbations (a platform acceleration is not a joint torque and
     /// is not included).
     pub torque: [f64; 2],
     /// COP of the simulated plant, m (linearized for the linear plant).

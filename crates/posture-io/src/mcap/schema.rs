@@ -105,9 +105,9 @@ pub struct TorqueMsg {
     pub commanded_ankle_nm: f64,
     /// Hip torque u_c(k) commanded at step k (acts at k + n_a), N m
     pub commanded_hip_nm: f64,
-    /// Ankle torque u(k) acting on the body during step k (delayed command plus torque noise), N m
+    /// Ankle torque u(k) acting on the body during step k, N m: the delayed command plus the motor noise, or with muscles (the LQG, the LQR with activation) the muscle's activation torque, which that sum drives; plus any ankle perturbation
     pub applied_ankle_nm: f64,
-    /// Hip torque u(k) acting on the body during step k (delayed command plus torque noise), N m
+    /// Hip torque u(k) acting on the body during step k, N m: the delayed command plus the motor noise, or with muscles (the LQG, the LQR with activation) the muscle's activation torque, which that sum drives; plus any hip perturbation
     pub applied_hip_nm: f64,
 }
 
