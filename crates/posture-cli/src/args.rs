@@ -232,7 +232,8 @@ pub struct SimulateArgs {
     /// Write the run as MCAP to FILE (JSON messages with JSON Schemas, a stick figure for
     /// Foxglove's 3D panel, the scenario and summary as metadata). Streamed; written to a
     /// temporary name and renamed when complete. Ctrl-C ends the run early and keeps the file,
-    /// marked truncated.
+    /// marked truncated. The name must end in `.mcap` or have no extension (`run.csv` is
+    /// refused: use --csv for CSV).
     #[arg(long, value_name = "FILE.mcap")]
     pub out: Option<PathBuf>,
     /// Draw the run's figures as SVG files in DIR (cop.svg, angles.svg, torques.svg, sdf.svg),

@@ -47,7 +47,26 @@ pub fn check_simulate_outputs(a: &SimulateArgs) -> anyhow::Result<()> {
             outputs.push(("--plot", d.join(f)));
         }
     }
-    distinct(&simulate_inputs(a), &outputs)
+    distinct(&simulate_inputs(a), &outputs)?;
+    if let Some(p) = &a.out {
+        check_mcap_name(p)?;
+    }
+    Ok(())
+}
+
+/// `--out` writes MCAP whatever the name says, so a name with another extension (`run.csv`,
+/// `run.json`) is refused rather than filled with MCAP bytes; a name without an extension
+/// is accepted.
+fn check_mcap_name(p: &Path) -> anyhow::Result<()> {
+    match p.extension().and_then(|e| e.to_str()) {
+        Some(e) if !e.eq_ignore_ascii_case("mcap") => Err(crate::InputError(format!(
+            "invalid --out {}: --out writes an MCAP file, so its name must end in .mcap \
+             (or have no extension); use --csv FILE for CSV",
+            p.display()
+        ))
+        .into()),
+        _ => Ok(()),
+    }
 }
 
 /// `outputs` distinct from `inputs` and from each other ([`posture_io::check_distinct`]).

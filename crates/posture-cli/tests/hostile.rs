@@ -199,18 +199,20 @@ fn outputs_equal_to_inputs_are_refused() {
         assert!(!d.join("a.csv").exists(), "{args:?}");
         no_leftovers(&d, &args.join(" "));
     }
-    // plot: an output figure equal to the input.
+    // plot: an output figure equal to the input (an MCAP file renamed to a figure's name;
+    // `simulate --out` itself refuses a name that ends in .svg).
     let o = run_in(
         &d,
-        &["simulate", "--duration", "0.2", "--out", "figs/cop.svg"],
+        &["simulate", "--duration", "0.2", "--out", "figs/run.mcap"],
     );
     assert_eq!(o.status.code(), Some(2), "no figs dir yet: {}", stderr(&o));
     std::fs::create_dir(d.join("figs")).unwrap();
     let o = run_in(
         &d,
-        &["simulate", "--duration", "0.2", "--out", "figs/cop.svg"],
+        &["simulate", "--duration", "0.2", "--out", "figs/run.mcap"],
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::rename(d.join("figs/run.mcap"), d.join("figs/cop.svg")).unwrap();
     let o = run_in(&d, &["plot", "figs/cop.svg", "-o", "figs"]);
     refused(&o, &["--output", "FILE.mcap"], "plot onto its input");
     let _ = std::fs::remove_dir_all(&d);
@@ -375,6 +377,25 @@ fn closed_or_full_stdout_is_not_a_panic() {
         "{e}"
     );
     assert_eq!(e.matches("No space").count(), 1, "the cause said once: {e}");
+}
+
+/// `--out` writes MCAP, so a name that says another format is refused before the run (no
+/// file made); `.MCAP` and a name without an extension are accepted.
+#[test]
+fn out_refuses_a_name_of_another_format() {
+    let d = tmpdir("mcapname");
+    for name in ["run.csv", "run.json"] {
+        let o = run_in(&d, &["simulate", "--duration", "0.2", "--out", name]);
+        refused(&o, &["--out", name, ".mcap", "--csv"], name);
+        assert!(!d.join(name).exists(), "{name} was created");
+        no_leftovers(&d, name);
+    }
+    for name in ["run.MCAP", "run"] {
+        let o = run_in(&d, &["simulate", "--duration", "0.2", "--out", name]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(d.join(name).is_file(), "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// Issue item 10: failed runs leave no temporary file; a 245-character file name works
