@@ -255,10 +255,10 @@ pub struct SimulateArgs {
     /// applies the true delay). Default 4.
     #[arg(long, value_name = "N")]
     pub pade_order: Option<usize>,
-    /// A deterministic perturbation CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]
+    /// A deterministic perturbation `CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]`
     /// (channel ankle|hip (N m) or platform (support acceleration, m/s^2); kind
     /// pulse|step|ramp|sine, FREQ_HZ for a sine), e.g. ankle:pulse:30:1.0:0.2. Repeatable;
-    /// replaces the scenario file's [[perturbation]] tables. The summary then has `response`.
+    /// replaces the scenario file's `[[perturbation]]` tables. The summary then has `response`.
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     pub perturb: Vec<String>,
 }

@@ -43,7 +43,7 @@ pub fn print(text: &str) -> Result<(), StdoutError> {
         .map_err(StdoutError)
 }
 
-/// [`print`] with a newline.
+/// [`print()`] with a newline.
 pub fn println(text: &str) -> Result<(), StdoutError> {
     print(&format!("{text}\n"))
 }

@@ -20,7 +20,7 @@ pub struct CopMetrics {
 /// RMS about the mean and range of a COP series given in metres, see [`CopMetrics`].
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `cop` for an empty series or `cop[i]` for a
+/// [`crate::MetricsError::InvalidParameter`] naming `cop` for an empty series or `cop[i]` for a
 /// non-finite sample.
 pub fn cop_metrics(cop_m: &[f64]) -> Result<CopMetrics> {
     check_series("cop", cop_m, 1, "COP position in m")?;
@@ -87,8 +87,8 @@ pub fn cop_axis_metrics(cop_m: &[f64], rate_hz: f64) -> Result<CopAxisMetrics> {
 /// reproduced; it is smaller than path / span by the factor `(N - 1) / N`.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `rate` (not finite and > 0), `cop` (fewer than 2
-/// samples) or `cop[i]` (non-finite).
+/// [`crate::MetricsError::InvalidParameter`] naming `rate` (not finite and > 0), `cop` (fewer
+/// than 2 samples) or `cop[i]` (non-finite).
 pub fn mean_speed_mm_s(cop_m: &[f64], rate_hz: f64) -> Result<f64> {
     check_positive("rate", rate_hz, "Hz")?;
     check_series("cop", cop_m, 2, "COP position in m")?;
@@ -103,8 +103,8 @@ pub fn mean_speed_mm_s(cop_m: &[f64], rate_hz: f64) -> Result<f64> {
 /// ([`Psd::mean_frequency_hz`]). NaN for a constant series (no power).
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `rate` (not finite and > 0), `cop` (fewer than 3
-/// samples) or `cop[i]` (non-finite).
+/// [`crate::MetricsError::InvalidParameter`] naming `rate` (not finite and > 0), `cop` (fewer
+/// than 3 samples) or `cop[i]` (non-finite).
 pub fn mean_frequency_hz(cop_m: &[f64], rate_hz: f64) -> Result<f64> {
     Ok(cop_psd(cop_m, rate_hz)?.mean_frequency_hz())
 }

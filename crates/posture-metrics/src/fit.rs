@@ -104,10 +104,10 @@ impl Default for SdfFitOptions {
 /// example a straight-line SDF) go to the earliest critical time.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `lags_s` / `msd_mm2` (different lengths, non-finite
-/// values, lags not strictly increasing), `min_points_per_region` (< 2), `fit_min_lag_s`,
-/// `fit_max_lag_s`, `breakpoint_min_s`, `breakpoint_max_s` (non-finite, or a range that leaves
-/// too few points or no admissible breakpoint).
+/// [`crate::MetricsError::InvalidParameter`] naming `lags_s` / `msd_mm2` (different lengths,
+/// non-finite values, lags not strictly increasing), `min_points_per_region` (< 2),
+/// `fit_min_lag_s`, `fit_max_lag_s`, `breakpoint_min_s`, `breakpoint_max_s` (non-finite, or a
+/// range that leaves too few points or no admissible breakpoint).
 pub fn fit_sdf(curve: &SdfCurve, options: &SdfFitOptions) -> Result<SdfFit> {
     let (t, y) = (&curve.lags_s, &curve.msd_mm2);
     check_curve(t, y)?;
@@ -471,7 +471,7 @@ pub fn fit_sdf_default(curve: &SdfCurve) -> Result<SdfFit> {
 /// both regions' squared residuals and `n_points` their number of points.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `lags_s` / `msd_mm2` (as [`fit_sdf`]), a region
+/// [`crate::MetricsError::InvalidParameter`] naming `lags_s` / `msd_mm2` (as [`fit_sdf`]), a region
 /// bound (non-finite, negative, an empty or reversed region, the short-term region not before
 /// the long-term one, or fewer than 2 SDF points in a region: for example a record too short
 /// for lags of 2.5 s), or `msd_mm2` when the two lines are parallel or meet outside

@@ -46,7 +46,8 @@ pub fn planar_cop_metrics(ap_m: &[f64], ml_m: &[f64], rate_hz: f64) -> Result<Pl
 /// `p = 1 - (1 + 2x/d2)^(-d2/2)` solves to `x = (d2 / 2) ((1 - p)^(-2 / d2) - 1)`.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `p` (not in `(0, 1)`) or `d2` (not finite and > 0).
+/// [`crate::MetricsError::InvalidParameter`] naming `p` (not in `(0, 1)`) or `d2` (not finite
+/// and > 0).
 pub fn f_quantile_2(p: f64, d2: f64) -> Result<f64> {
     if !(p > 0.0 && p < 1.0) {
         return Err(invalid("p", p, "a probability in (0, 1)"));
@@ -103,7 +104,7 @@ impl PredictionEllipse {
 /// passes (no cancellation against a large mean offset).
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `ap` / `ml` (fewer than 3 samples, non-finite
+/// [`crate::MetricsError::InvalidParameter`] naming `ap` / `ml` (fewer than 3 samples, non-finite
 /// samples, different lengths) or `p` (not in `(0, 1)`).
 pub fn prediction_ellipse(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result<PredictionEllipse> {
     check_pair(ap_m, ml_m, 3)?;
@@ -148,7 +149,7 @@ pub fn prediction_ellipse(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result<Predicti
 /// `p = 0.95`).
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `ap` / `ml` (fewer than 3 samples, non-finite
+/// [`crate::MetricsError::InvalidParameter`] naming `ap` / `ml` (fewer than 3 samples, non-finite
 /// samples, different lengths) or `p` (not in `(0, 1)`).
 pub fn prediction_ellipse_area_cm2(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result<f64> {
     Ok(prediction_ellipse(ap_m, ml_m, p)?.area_cm2)
@@ -159,7 +160,7 @@ pub fn prediction_ellipse_area_cm2(ap_m: &[f64], ml_m: &[f64], p: f64) -> Result
 /// (the data set authors' `COPvelo`, see [`crate::mean_speed_mm_s`] for the duration).
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `rate`, or `a` / `b` (fewer than 2 samples,
+/// [`crate::MetricsError::InvalidParameter`] naming `rate`, or `a` / `b` (fewer than 2 samples,
 /// non-finite samples, different lengths).
 pub fn resultant_mean_speed_cm_s(ap_m: &[f64], ml_m: &[f64], rate_hz: f64) -> Result<f64> {
     check_positive("rate", rate_hz, "Hz")?;
@@ -178,7 +179,7 @@ pub fn resultant_mean_speed_cm_s(ap_m: &[f64], ml_m: &[f64], rate_hz: f64) -> Re
 /// `COPmfreq`). An axis without power (constant) gets weight 0; NaN if neither has power.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `rate`, or `a` / `b` (fewer than 3 samples,
+/// [`crate::MetricsError::InvalidParameter`] naming `rate`, or `a` / `b` (fewer than 3 samples,
 /// non-finite samples, different lengths).
 pub fn resultant_mean_frequency_hz(ap_m: &[f64], ml_m: &[f64], rate_hz: f64) -> Result<f64> {
     check_positive("rate", rate_hz, "Hz")?;

@@ -74,7 +74,7 @@ pub struct WelchOptions {
 /// * the mean over segments (`average='mean'`).
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `rate` (not finite and > 0), `x` (fewer than 3
+/// [`crate::MetricsError::InvalidParameter`] naming `rate` (not finite and > 0), `x` (fewer than 3
 /// samples, `x[i]` non-finite), `nperseg` (< 2 or > N) or `noverlap` (>= nperseg).
 pub fn welch(x: &[f64], rate_hz: f64, options: &WelchOptions) -> Result<Psd> {
     check_positive("rate", rate_hz, "Hz")?;

@@ -47,9 +47,9 @@ pub struct SdfCurve {
 /// `N = 360000` (an hour at 100 Hz) and `L = 1000` in a release build.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `dt` (not finite and > 0), `max_lag` (not finite,
-/// less than one `dt`, or longer than the record, `(N - 1) dt`) or `cop` (fewer than 2 samples,
-/// or `cop[i]` non-finite).
+/// [`crate::MetricsError::InvalidParameter`] naming `dt` (not finite and > 0), `max_lag` (not
+/// finite, less than one `dt`, or longer than the record, `(N - 1) dt`) or `cop` (fewer than 2
+/// samples, or `cop[i]` non-finite).
 pub fn stabilogram_diffusion(cop_m: &[f64], dt_s: f64, max_lag_s: f64) -> Result<SdfCurve> {
     check_positive("dt", dt_s, "s")?;
     check_series("cop", cop_m, 2, "COP position in m")?;

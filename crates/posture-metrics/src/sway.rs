@@ -37,8 +37,8 @@ pub struct JointMetrics {
 /// following angle sample, does not enter the energy). For `N = 1` the energy is 0.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `phi` or `u` for an empty `phi`, a torque series of
-/// another length, or a non-finite sample (named as `phi[i]` / `u[i]`).
+/// [`crate::MetricsError::InvalidParameter`] naming `phi` or `u` for an empty `phi`, a torque
+/// series of another length, or a non-finite sample (named as `phi[i]` / `u[i]`).
 pub fn joint_metrics(phi_rad: &[f64], u_nm: &[f64]) -> Result<JointMetrics> {
     check_series("phi", phi_rad, 1, "angle in rad")?;
     let energy_j = joint_energy_j(phi_rad, u_nm)?;
@@ -92,7 +92,7 @@ pub fn joint_energy_j(phi_rad: &[f64], u_nm: &[f64]) -> Result<f64> {
 /// zero, upright) it does not include the mean lean.
 ///
 /// # Errors
-/// [`MetricsError::InvalidParameter`] naming `phi` (empty) or `phi[i]` (non-finite).
+/// [`crate::MetricsError::InvalidParameter`] naming `phi` (empty) or `phi[i]` (non-finite).
 pub fn sd_deg(phi_rad: &[f64]) -> Result<f64> {
     check_series("phi", phi_rad, 1, "angle in rad")?;
     let n = phi_rad.len() as f64;

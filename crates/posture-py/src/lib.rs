@@ -4,7 +4,7 @@
 //! `posture-model` / `posture-mpc` / `posture-sim` / `posture-io`, and copies the results into numpy arrays and dicts (with
 //! the keys of `posture-cli ... --json`). No numerics here. Long calls release the GIL.
 //! Library errors become `ValueError` (bad input) or `posture.SolverError` (solver trouble),
-//! see [`errors`].
+//! see the `errors` module.
 //!
 //! Build with maturin (`pip install ./crates/posture-py`); the `extension-module` feature is
 //! enabled by maturin only, so `cargo build --workspace` links this crate against libpython.

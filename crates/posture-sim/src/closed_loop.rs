@@ -28,7 +28,7 @@
 //!    muscle activation instead, and `u(k)` is the activation `a(k)` plus the perturbations
 //!    ([`crate::muscle`]); steps 2-3 are then the LQG's own observer on the outputs (angles,
 //!    rates, ankle torque, [`crate::lqg`]), or the LQR's eight-state Kalman predictor
-//!    ([`crate::muscle::ActivatedLqrLoop`]).
+//!    ([`posture_mpc::kalman_colored::ActivatedKalmanPredictor`]).
 //! 5. The COP at step `k` is computed from `x(k)` and `u(k)` (linearized for the linear
 //!    plant, the foot balance of [`posture_model::cop`] for the nonlinear one); the step is
 //!    recorded; then the plant advances to `x(k+1)`, with the state noise added.

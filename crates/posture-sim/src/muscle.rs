@@ -22,7 +22,7 @@
 //!
 //! # The LQR with activation
 //!
-//! [`ActivatedLqrLoop`]: the six-state LQR of [`posture_mpc::lqr::design_activated`] (COP of
+//! `ActivatedLqrLoop`: the six-state LQR of [`posture_mpc::lqr::design_activated`] (COP of
 //! the activated torque, torque cost on the command) on the prediction `[x̂; â](k + n_a | k)`
 //! of the eight-state Kalman filter/predictor
 //! [`posture_mpc::kalman_colored::ActivatedKalmanPredictor`] (`[x; a; η]`, only the body's

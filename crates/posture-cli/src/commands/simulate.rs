@@ -192,7 +192,7 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Set by the Ctrl-C (SIGINT, SIGTERM) handler; [`posture_mpc::run`] then stops after the
+/// Set by the Ctrl-C (SIGINT, SIGTERM) handler; [`posture_sim::run`] then stops after the
 /// current step and the outputs are completed with the steps simulated.
 static STOP: AtomicBool = AtomicBool::new(false);
 

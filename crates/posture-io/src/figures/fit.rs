@@ -1,4 +1,4 @@
-//! The figure of a fit ([`posture_sim::fit`]): recorded against fitted stabilogram diffusion
+//! The figure of a fit ([`posture_sim::fit()`]): recorded against fitted stabilogram diffusion
 //! function on log-log axes, each with its band (cf. the first paper's Fig. 9), as SVG.
 //!
 //! | file          | content |

@@ -1,6 +1,6 @@
 //! [MCAP](https://mcap.dev) files of a run: [`McapRecorder`] streams a run into a file as it is
 //! simulated (a [`posture_sim::Recorder`]; memory does not grow with the duration),
-//! [`write_run`] writes one held in memory, [`read_run`] reads one back as a [`RunFile`].
+//! [`write_run`] writes one held in memory, [`read_run`] reads one back as a [`crate::RunFile`].
 //!
 //! # Layout
 //!

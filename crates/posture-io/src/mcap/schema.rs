@@ -2,7 +2,7 @@
 //!
 //! Each message is a Rust type that derives `Serialize` (what the writer writes),
 //! `Deserialize` (what the reader reads) and `schemars::JsonSchema`; the schema written into
-//! the file is derived from the type by [`schema_of`]: field names, types, which fields are
+//! the file is derived from the type by `schema_of`: field names, types, which fields are
 //! required, and the descriptions (the fields' doc comments) come from the code below, so the
 //! schema cannot drift from the messages. `additionalProperties: false` comes from
 //! `deny_unknown_fields`.

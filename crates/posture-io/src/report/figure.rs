@@ -4,7 +4,7 @@
 //!
 //! Each panel draws its series on linear or logarithmic axes (values that are not finite,
 //! and values `<= 0` on a logarithmic axis, are skipped: a line is broken there), as solid
-//! or dashed lines or as markers, in the colour of [`PALETTE`] given by the series' colour
+//! or dashed lines or as markers, in the colour of `PALETTE` given by the series' colour
 //! index. A series' band (`low`, `high`) is a translucent fill under a line, or error bars
 //! on markers. Reference lines are grey dashes with their label at the right end.
 //! Categorical panels (`x_ticks`) label the given positions instead of numeric ticks. The

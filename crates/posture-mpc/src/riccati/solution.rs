@@ -49,7 +49,7 @@ impl CareSolution {
     }
 }
 
-/// Solution of a small DARE on nalgebra fixed-size matrices (see [`solve_dare_fixed`]).
+/// Solution of a small DARE on nalgebra fixed-size matrices (see [`super::solve_dare_fixed`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DareSolutionFixed<const N: usize, const M: usize> {
     /// Stabilizing solution `X`.

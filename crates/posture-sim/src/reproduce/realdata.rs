@@ -2,7 +2,7 @@
 //! recorded young adults (`realdata.default_scenario`) and the first paper's Fig. 9 match
 //! (`li2012.fig9_fit`, with what this project's own fit finds instead).
 //!
-//! Both sides are compared as the fit compares them ([`crate::fit`]): the AP COP low-pass
+//! Both sides are compared as the fit compares them ([`mod@crate::fit`]): the AP COP low-pass
 //! filtered at 10 Hz (the data set's own filter), the SDF on the fit's 31 log-spaced lags from
 //! 0.01 to 10 s, RMS about the mean, mean speed, Welch mean frequency, and the Collins-De Luca
 //! critical point.
