@@ -4,19 +4,15 @@
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use posture_sim::{RunSummary, Scenario, SimError, Trajectory};
+use posture_sim::{RunOutcome, Scenario};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
-use rayon::prelude::*;
 
 use crate::convert::count;
 use crate::errors::sim_err;
 use crate::interrupt::run_interruptible_polling;
 use crate::scenario::PyScenario;
 use crate::simulate::result_object;
-
-/// One run's outcome; `None` for a scenario skipped after another one failed.
-type Outcome = Option<Result<(RunSummary, Trajectory), SimError>>;
 
 /// Run ``scenarios`` in parallel on ``threads`` worker threads (0: one per core) with the GIL
 /// released, as :func:`simulate_many` (the same runs, bit for bit), calling ``progress(done)``
@@ -38,7 +34,6 @@ pub fn _simulate_indexed<'py>(
     let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
     let scs: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
     drop(scenarios);
-    let pool = posture_sim::thread_pool(threads).map_err(sim_err)?;
     let done = AtomicUsize::new(0);
     let mut reported = 0;
     let poll = |py: Python<'_>| -> PyResult<()> {
@@ -51,28 +46,15 @@ pub fn _simulate_indexed<'py>(
         }
         Ok(())
     };
-    let outcomes: Vec<Outcome> = run_interruptible_polling(
+    let count_one = || {
+        done.fetch_add(1, Ordering::Relaxed);
+    };
+    let outcomes: Vec<RunOutcome> = run_interruptible_polling(
         py,
-        |stop: &AtomicBool| {
-            pool.install(|| {
-                scs.par_iter()
-                    .map(|s| {
-                        if stop.load(Ordering::Relaxed) {
-                            return None;
-                        }
-                        let mut traj = Trajectory::default();
-                        let r = posture_sim::run(s, &mut traj, Some(stop)).map(|sum| (sum, traj));
-                        if r.is_err() {
-                            stop.store(true, Ordering::Relaxed);
-                        }
-                        done.fetch_add(1, Ordering::Relaxed);
-                        Some(r)
-                    })
-                    .collect()
-            })
-        },
+        |stop: &AtomicBool| posture_sim::simulate_each(&scs, threads, &count_one, stop),
         poll,
-    )?;
+    )?
+    .map_err(sim_err)?;
     // The first failure in input order (a run stopped because another failed is not one).
     let mut runs = Vec::with_capacity(outcomes.len());
     let mut skipped = false;

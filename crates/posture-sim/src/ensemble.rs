@@ -86,6 +86,44 @@ pub fn simulate_many_until(
     })
 }
 
+/// One scenario's outcome in [`simulate_each`]: `None` when it was not started.
+pub type RunOutcome = Option<Result<(RunSummary, Trajectory)>>;
+
+/// Every scenario's own outcome, in input order, for a caller that must say which scenario
+/// failed (Python's `posture.sweep`): `Some(Ok(run))`, `Some(Err(e))` for a run that failed,
+/// or `None` for a scenario not started because `stop` was set. A failed run sets `stop`, so
+/// the runs in progress end after their current step (their outcome is then a `truncated`
+/// run, not an error) and the rest are skipped; the first `Some(Err)` in input order is the
+/// failure to report. `progress` is called after each run that started. The runs are those
+/// of [`simulate_many`], bit for bit. Errors of its own: an invalid `threads`.
+pub fn simulate_each(
+    scenarios: &[Scenario],
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Result<Vec<RunOutcome>> {
+    use rayon::prelude::*;
+    crate::limits::check_threads("threads", threads as u64)?;
+    let pool = thread_pool(threads)?;
+    Ok(pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|s| {
+                if stop.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let mut traj = Trajectory::default();
+                let r = run(s, &mut traj, Some(stop)).map(|summary| (summary, traj));
+                if r.is_err() {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                progress();
+                Some(r)
+            })
+            .collect()
+    }))
+}
+
 /// `f` over `scenarios` on a pool of `threads` workers (0: one per core), in input order;
 /// once `stop` is set, the scenarios not yet started are skipped.
 fn par_map<T: Send>(
@@ -280,4 +318,73 @@ impl EnsembleStats {
             },
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Short runs of the default scenario with seeds 0.., the second one invalid when `bad`.
+    fn scenarios(bad: bool) -> Vec<Scenario> {
+        (0..3)
+            .map(|i| {
+                let mut s = Scenario::default();
+                s.timing.duration_s = 0.5;
+                s.seed = i;
+                if bad && i == 1 {
+                    s.timing.duration_s = -1.0;
+                }
+                s
+            })
+            .collect()
+    }
+
+    /// The trajectories of `simulate_each` are those of `simulate_many`, bit for bit, in
+    /// input order, and `progress` counts every run.
+    #[test]
+    fn simulate_each_runs_are_those_of_simulate_many() {
+        let scs = scenarios(false);
+        let many = simulate_many(&scs, 2, &|| {}).unwrap();
+        let count = std::sync::atomic::AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let each = simulate_each(
+            &scs,
+            2,
+            &|| {
+                count.fetch_add(1, Ordering::Relaxed);
+            },
+            &stop,
+        )
+        .unwrap();
+        assert_eq!(each.len(), 3);
+        assert_eq!(count.load(Ordering::Relaxed), 3);
+        assert!(!stop.load(Ordering::Relaxed));
+        for (e, (m_summary, m_traj)) in each.into_iter().zip(many) {
+            let (summary, traj) = e.expect("started").expect("ran");
+            // Everything but the measured solver times.
+            assert_eq!(traj.state, m_traj.state);
+            assert_eq!(traj.torque, m_traj.torque);
+            assert_eq!(traj.cop_m, m_traj.cop_m);
+            assert_eq!(summary.metrics, m_summary.metrics);
+        }
+    }
+
+    /// A failing scenario's error stays at its index and sets `stop`; on one thread the
+    /// scenario after it is then not started.
+    #[test]
+    fn simulate_each_keeps_the_failure_at_its_index_and_stops() {
+        let stop = AtomicBool::new(false);
+        let each = simulate_each(&scenarios(true), 1, &|| {}, &stop).unwrap();
+        assert!(matches!(each[0], Some(Ok(_))));
+        let err = match &each[1] {
+            Some(Err(e)) => e.to_string(),
+            other => panic!("expected the error of scenario 1, got {other:?}"),
+        };
+        assert!(err.contains("duration"), "{err}");
+        assert!(each[2].is_none(), "scenario 2 started after the failure");
+        assert!(stop.load(Ordering::Relaxed));
+        assert!(simulate_each(&scenarios(false), MAX_THREADS_PLUS_ONE, &|| {}, &stop).is_err());
+    }
+
+    const MAX_THREADS_PLUS_ONE: usize = crate::limits::MAX_THREADS + 1;
 }

@@ -17,7 +17,7 @@
 //! - [`response`]: response metrics of a run with perturbations (peaks, settling, strategy).
 //! - [`sweep`]: perturbation-magnitude sweeps over controllers (the strategy curve).
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
-//! - [`fit`]: fitting a scenario's q, delay and noise to force-plate recordings (the AP SDF,
+//! - [`mod@fit`]: fitting a scenario's q, delay and noise to force-plate recordings (the AP SDF,
 //!   RMS and mean speed of the low-pass filtered COP; Nelder-Mead with common random numbers).
 //! - [`reproduce`]: the reproduction study: every claim of both papers under each condition
 //!   (body, reading of the delay), our number with its 95% interval over seeds, and a verdict
@@ -52,7 +52,7 @@ pub use closed_loop::{
 pub use ensemble::{
     run_ensemble, run_many, simulate_many, thread_pool, EnsembleMetrics, EnsembleStats, SdfStats,
 };
-pub use ensemble::{run_ensemble_until, simulate_many_until};
+pub use ensemble::{run_ensemble_until, simulate_each, simulate_many_until, RunOutcome};
 pub use error::{Result, SimError};
 pub use fit::{fit, FitParam, FitReport, FitSettings, RecordedTrial};
 pub use floor::{predictability_floor, PredictabilityFloor};
