@@ -58,6 +58,18 @@ const RICCATI_MAX_ITER: usize = 20_000;
 /// Singular values of the innovation covariance below this fraction of its norm count as
 /// zero (exactly measured directions).
 const PINV_REL_EPS: f64 = 1e-12;
+/// Largest relative change accepted from a recursion that has stopped improving. With exact
+/// measurements the innovation covariance is ill-conditioned (the torque noise reaches the
+/// positions a step later than the rates), and the iterates can then wander at about 1e-10
+/// of the covariance's norm without ever meeting [`RICCATI_REL_TOL`]: li2012 with torque noise
+/// (sigma 0.01, tau 0.1 s, dt 0.01 s) ends at changes of 1e-15 to 8e-15 on a covariance of norm
+/// 2.6e-5. A change of 1e-8 of it still fixes the gain to about eight digits, far below
+/// anything a run reports.
+const STAGNATION_REL_TOL: f64 = 1e-8;
+/// Iterations without a new smallest change after which the recursion counts as stopped
+/// improving. A converging recursion makes a new smallest change nearly every step (it
+/// contracts geometrically), so this never cuts one short.
+const STAGNATION_WINDOW: usize = 500;
 /// Per-step process-noise variance on each measured state (dimensionless) given to the filter
 /// design when the model has no process noise at all. Without any, the filter has no gain:
 /// its error then follows the open-loop plant, whose unstable modes amplify round-off (a
@@ -161,6 +173,10 @@ pub fn activated_model(
 /// `(P, K)` with `P` the posterior covariance of `z(k|k)` and `K` the gain. A model with no
 /// process noise at all is designed with [`NOISELESS_DESIGN_VARIANCE`] on the measured states.
 ///
+/// Converged when one step changes `P` by at most [`RICCATI_REL_TOL`] of its norm, or, when
+/// rounding keeps it from getting there, when the smallest change has not improved for
+/// [`STAGNATION_WINDOW`] steps and is at most [`STAGNATION_REL_TOL`] (that iterate is returned).
+///
 /// # Errors
 /// [`MpcError::NonFinite`] when the covariance leaves the finite numbers; `NoConvergence`
 /// when the cap is reached (an undetectable unstable mode without noise on it).
@@ -179,6 +195,9 @@ pub fn steady_state_filter<const N: usize>(
     let q = &q;
     let mut p = *q;
     let mut change = f64::INFINITY;
+    // The iterate with the smallest change so far, and how many steps ago it was.
+    let mut best: Option<(f64, SMatrix<f64, N, N>, SMatrix<f64, N, 4>)> = None;
+    let mut since_best = 0;
     for _ in 0..RICCATI_MAX_ITER {
         let prior = f * p * f.transpose() + q;
         let s: Matrix4<f64> = prior.fixed_view::<4, 4>(0, 0).into_owned() + r;
@@ -196,8 +215,22 @@ pub fn steady_state_filter<const N: usize>(
         }
         change = (next - p).norm();
         p = next;
-        if change <= RICCATI_REL_TOL * p.norm().max(q.norm()) {
+        let scale = p.norm().max(q.norm());
+        if change <= RICCATI_REL_TOL * scale {
             return Ok((p, k));
+        }
+        if best.as_ref().is_none_or(|(c, _, _)| change < *c) {
+            best = Some((change, p, k));
+            since_best = 0;
+        } else {
+            since_best += 1;
+            if since_best >= STAGNATION_WINDOW {
+                if let Some((c, bp, bk)) = best {
+                    if c <= STAGNATION_REL_TOL * bp.norm().max(q.norm()) {
+                        return Ok((bp, bk));
+                    }
+                }
+            }
         }
     }
     Err(MpcError::NoConvergence {
