@@ -61,7 +61,7 @@ const PINV_REL_EPS: f64 = 1e-12;
 /// Largest relative change accepted from a recursion that has stopped improving. With exact
 /// measurements the innovation covariance is ill-conditioned (the torque noise reaches the
 /// positions a step later than the rates), and the iterates can then wander at about 1e-10
-/// of the covariance's norm without ever meeting [`RICCATI_REL_TOL`]: li2012 with torque noise
+/// of the covariance's norm without ever meeting `RICCATI_REL_TOL`: li2012 with torque noise
 /// (sigma 0.01, tau 0.1 s, dt 0.01 s) ends at changes of 1e-15 to 8e-15 on a covariance of norm
 /// 2.6e-5. A change of 1e-8 of it still fixes the gain to about eight digits, far below
 /// anything a run reports.
@@ -173,9 +173,10 @@ pub fn activated_model(
 /// `(P, K)` with `P` the posterior covariance of `z(k|k)` and `K` the gain. A model with no
 /// process noise at all is designed with [`NOISELESS_DESIGN_VARIANCE`] on the measured states.
 ///
-/// Converged when one step changes `P` by at most [`RICCATI_REL_TOL`] of its norm, or, when
-/// rounding keeps it from getting there, when the smallest change has not improved for
-/// [`STAGNATION_WINDOW`] steps and is at most [`STAGNATION_REL_TOL`] (that iterate is returned).
+/// Converged when one step changes `P` by at most 1e-13 of its norm, or, when rounding keeps
+/// it from getting there, when the smallest change has not improved for 500 steps and is at
+/// most 1e-8 of the norm (that iterate is returned; the private constants `RICCATI_REL_TOL`,
+/// `STAGNATION_WINDOW` and `STAGNATION_REL_TOL` give the reasons).
 ///
 /// # Errors
 /// [`MpcError::NonFinite`] when the covariance leaves the finite numbers; `NoConvergence`
