@@ -15,15 +15,14 @@ const PREDICTION_TOL_RAD: f64 = 1e-9;
 /// The default young adult (LQR with activation) on the linear plant without noise, leaning
 /// forward 0.01 rad at the ankle and back 0.01 rad at the hip, held there for `t < 0`.
 fn noise_free_linear() -> Scenario {
-    Overrides {
+    default_with(Overrides {
         noise: Some(0.0),
         plant: Some(PlantKind::Linear),
         base_of_support: Some(BaseOfSupport::Ignore),
         initial_state: Some([0.01, -0.01, 0.0, 0.0]),
         duration: Some(20.0),
         ..Default::default()
-    }
-    .applied_to(Scenario::default())
+    })
     .unwrap()
 }
 
@@ -71,21 +70,24 @@ fn the_muscle_smooths_the_torque() {
     );
 }
 
+/// The default scenario with `o` applied.
+fn default_with(o: Overrides) -> Result<Scenario, posture_sim::SimError> {
+    o.applied_to(Scenario::default())
+}
+
 #[test]
 fn nqr_turns_the_activation_off_and_rejects_it_when_asked() {
-    let s = Overrides {
+    let s = default_with(Overrides {
         controller: Some(ControllerKind::Nqr),
         ..Default::default()
-    }
-    .applied_to(Scenario::default())
+    })
     .unwrap();
     assert!(!s.controller.activation);
-    let e = Overrides {
+    let e = default_with(Overrides {
         controller: Some(ControllerKind::Nqr),
         activation: Some(true),
         ..Default::default()
-    }
-    .applied_to(Scenario::default())
+    })
     .unwrap_err();
     assert!(
         e.is_bad_input() && e.to_string().contains("controller.activation"),
@@ -95,11 +97,10 @@ fn nqr_turns_the_activation_off_and_rejects_it_when_asked() {
 
 #[test]
 fn the_exact_estimator_is_rejected_with_activation() {
-    let e = Overrides {
+    let e = default_with(Overrides {
         estimator: Some(EstimatorKind::Exact),
         ..Default::default()
-    }
-    .applied_to(Scenario::default())
+    })
     .unwrap_err();
     assert!(
         e.is_bad_input() && e.to_string().contains("estimator"),
