@@ -91,6 +91,10 @@ fn bad_input_exits_2_names_the_parameter_and_writes_nothing() {
         (vec!["--budget", "0"], "budget"),
         (vec!["--lowpass", "80"], "cutoff"),
         (vec!["--height", "1.7", "--mass", "-2"], "mass"),
+        (
+            vec!["--controller", "nqr", "--search-tolerance", "0.5"],
+            "search tolerance",
+        ),
     ] {
         let out = Command::new(bin())
             .arg("fit")

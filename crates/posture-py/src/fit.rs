@@ -56,11 +56,15 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 ///     bounds: ``{name: (lo, hi)}`` overriding the default bounds.
 ///     rms_weight, speed_weight: weights of the RMS and speed terms.
 ///     height, mass: a body of Winter's anthropometry scaled to this height (m) and mass (kg).
+///     search_tolerance: Newton tolerance of the NQR's MPC solves while the search runs
+///         (``None``: the scenario's own); the point found is simulated once more at the
+///         scenario's own tolerance for everything returned. No effect on the LQR and LQG.
 ///
 /// Returns:
 ///     dict with the keys of ``posture-cli fit --json``: ``params`` (``name``, ``value``,
 ///     ``start``, ``lo``, ``hi``, ``unit``, ``at_bound``), ``objective``,
-///     ``objective_terms``, ``start_objective``, ``evaluations``, ``termination``,
+///     ``objective_terms``, ``search_objective``, ``search_tolerance``,
+///     ``start_objective``, ``evaluations``, ``termination``,
 ///     ``seeds``, ``lowpass_hz``, ``trials``, ``recorded`` and ``fitted`` (per metric
 ///     ``mean``, ``sd``, ``n``; SDF curves on ``sdf_grid_s``), ``fitted_joints``,
 ///     ``fitted_falls``, ``sdf_grid_s``; and ``scenario``, the fitted :class:`Scenario`.
@@ -72,7 +76,9 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 #[pyfunction]
 #[pyo3(signature = (recordings, scenario=None, *, params=None,
                     seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None,
-                    rms_weight=1.0, speed_weight=1.0, height=None, mass=None))]
+                    rms_weight=1.0, speed_weight=1.0, height=None, mass=None,
+                    search_tolerance=Some(posture_sim::fit::DEFAULT_SEARCH_TOLERANCE)),
+       text_signature = "(recordings, scenario=None, *, params=None, seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None, rms_weight=1.0, speed_weight=1.0, height=None, mass=None, search_tolerance=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
@@ -88,6 +94,7 @@ pub fn fit<'py>(
     speed_weight: f64,
     height: Option<f64>,
     mass: Option<f64>,
+    search_tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let trials = recordings
         .iter()
@@ -133,6 +140,7 @@ pub fn fit<'py>(
             rms: rms_weight,
             speed: speed_weight,
         },
+        search_tolerance,
     };
     let report = run_interruptible(py, |stop| {
         sim_fit(&base, &trials, &settings, &|_, _, _| {}, Some(stop))

@@ -10,7 +10,8 @@ import posture
 from test_analyze import BDS, needs_bds
 
 KEYS = {
-    "params", "objective", "objective_terms", "start_objective", "evaluations", "termination",
+    "params", "objective", "objective_terms", "search_objective", "search_tolerance",
+    "start_objective", "evaluations", "termination",
     "seeds", "lowpass_hz", "trials", "recorded", "fitted", "fitted_joints", "fitted_falls",
     "sdf_grid_s", "scenario",
 }
@@ -45,6 +46,21 @@ def test_fit_of_arrays_is_deterministic():
     assert a == b
 
 
+def test_an_nqr_fit_searches_loosely_and_reports_the_scenarios_own_numbers():
+    nqr = posture.Scenario(controller="nqr", duration=20.0)
+    truth = posture.simulate(nqr.replace(seed=97))
+    rec = [(truth.cop, 100.0)]
+    r = posture.fit(rec, nqr, params=["noise"], seeds=2, budget=3)
+    assert r["search_tolerance"] == 1e-3
+    assert r["search_objective"] != r["objective"]
+    exact = posture.fit(rec, nqr, params=["noise"], seeds=2, budget=3, search_tolerance=None)
+    assert exact["search_tolerance"] is None
+    assert exact["search_objective"] == exact["objective"]
+    # The same point is reached, and reported with the same numbers either way.
+    assert exact["params"] == r["params"]
+    assert exact["fitted"] == r["fitted"] and exact["objective"] == r["objective"]
+
+
 def test_fit_errors_are_value_errors_naming_the_parameter():
     rec = [(np.zeros(3000), 100.0)]
     with pytest.raises(ValueError, match="params"):
@@ -57,6 +73,8 @@ def test_fit_errors_are_value_errors_naming_the_parameter():
         posture.fit(rec, budget=0)
     with pytest.raises(ValueError, match="height"):
         posture.fit(rec, height=1.7)
+    with pytest.raises(ValueError, match=r"search tolerance.*\(0, 0\.1\]"):
+        posture.fit(rec, search_tolerance=0.5)
 
 
 def test_a_fit_result_pickles_back_equal():

@@ -285,3 +285,98 @@ fn a_stop_flag_set_before_the_fit_is_reported_as_interrupted_or_an_error() {
     let e = fit(&truth, &trials, &settings, &|_, _, _| {}, Some(&stop)).unwrap_err();
     assert!(e.to_string().contains("interrupted"), "{e}");
 }
+
+/// An NQR base for fits: the default body and noise, the NQR (no muscle), 20 s at 100 Hz.
+fn nqr_base() -> Scenario {
+    let mut s = Scenario::default();
+    s.controller.kind = ControllerKind::Nqr;
+    s.controller.activation = false;
+    s.timing.duration_s = 20.0;
+    s
+}
+
+/// Largest relative difference allowed between the distance the search measured with its
+/// loose NQR tolerance (1e-3) and the distance of the same point at the scenario's own
+/// (1e-12): the 10-seed metrics of the benchmark move by at most 6.5e-4 relative, and each
+/// term of the distance is a squared log ratio, so its change is about twice that ratio
+/// times the change; a factor 10 above what a 2-seed, 20 s run shows.
+const SEARCH_OBJECTIVE_REL_TOL: f64 = 1e-2;
+
+#[test]
+fn an_nqr_fit_searches_at_its_loose_tolerance_and_reports_the_scenarios_own() {
+    let truth = nqr_base();
+    let trials = simulated_trials(&truth, 1);
+    let mut start = truth.clone();
+    start.noise.sigma *= 0.5;
+    let settings = FitSettings {
+        params: parse_params("noise").unwrap(),
+        seeds: 2,
+        budget: 4,
+        ..FitSettings::default()
+    };
+    assert_eq!(
+        settings.search_tolerance,
+        Some(posture_sim::fit::DEFAULT_SEARCH_TOLERANCE)
+    );
+    let own = start.controller.nqr.newton.tolerance;
+    assert!(own < 1e-3);
+    let r = fit(&start, &trials, &settings, &|_, _, _| {}, None).unwrap();
+    assert_eq!(r.search_tolerance, Some(1e-3));
+    // The written scenario keeps its own solver settings ...
+    assert_eq!(r.scenario.controller.nqr, start.controller.nqr);
+    // ... and what is reported is exactly what that scenario gives (not the search's run).
+    let (stats, joints, falls) =
+        posture_sim::fit::scenario_features(&r.scenario, 2, 0, settings.lowpass_hz).unwrap();
+    assert_eq!(falls, 0);
+    assert_eq!(r.fitted, stats);
+    assert_eq!(r.fitted_joints, joints);
+    assert_ne!(
+        r.search_objective, r.objective,
+        "the two solves are not the same"
+    );
+    assert!(
+        (r.search_objective / r.objective - 1.0).abs() < SEARCH_OBJECTIVE_REL_TOL,
+        "search {} reported {}",
+        r.search_objective,
+        r.objective
+    );
+    // Without a search tolerance the search runs at the scenario's own, and says so.
+    let exact = FitSettings {
+        search_tolerance: None,
+        ..settings.clone()
+    };
+    let e = fit(&start, &trials, &exact, &|_, _, _| {}, None).unwrap();
+    assert_eq!(e.search_tolerance, None);
+    assert_eq!(e.search_objective, e.objective);
+    // Here the loose search took the same path to the same point (its distances differ from
+    // the exact ones far less than the points' differ from each other), so the same numbers.
+    assert_eq!(e.params, r.params);
+    assert_eq!(e.fitted, stats);
+    assert_eq!(e.objective, r.objective);
+    // The LQR solves no MPC: nothing changes, whatever the setting.
+    let lqr = lqr_base();
+    let lt = simulated_trials(&lqr, 1);
+    let a = fit(&lqr, &lt, &settings, &|_, _, _| {}, None).unwrap();
+    let b = fit(&lqr, &lt, &exact, &|_, _, _| {}, None).unwrap();
+    assert_eq!(a.search_tolerance, None);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn a_bad_search_tolerance_is_named() {
+    let truth = nqr_base();
+    let trials = simulated_trials(&truth, 1);
+    for bad in [0.0, -1e-3, 0.5, f64::NAN] {
+        let settings = FitSettings {
+            search_tolerance: Some(bad),
+            ..FitSettings::default()
+        };
+        let e = fit(&truth, &trials, &settings, &|_, _, _| {}, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("search tolerance") && e.contains("(0, 0.1]"),
+            "{bad}: {e}"
+        );
+    }
+}

@@ -81,6 +81,11 @@ pub struct FitFlags {
         allow_negative_numbers = true
     )]
     pub speed_weight: f64,
+    /// Newton tolerance of the NQR's MPC solves while the search runs (the scenario's own,
+    /// 1e-12 by default, for the reported numbers: the point found is simulated once more at
+    /// it). 0: the scenario's own throughout. Default 1e-3; no effect on the LQR and LQG.
+    #[arg(long, value_name = "TOL", default_value_t = posture_sim::fit::DEFAULT_SEARCH_TOLERANCE, allow_negative_numbers = true)]
+    pub search_tolerance: f64,
     /// Write the fitted scenario (TOML, runs with `simulate --scenario FILE`).
     #[arg(short = 'o', long = "output", value_name = "FILE.toml")]
     pub output: Option<PathBuf>,
@@ -257,6 +262,7 @@ pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial
             rms: f.rms_weight,
             speed: f.speed_weight,
         },
+        search_tolerance: (f.search_tolerance != 0.0).then_some(f.search_tolerance),
     };
     Ok((scenario, trials, settings))
 }
@@ -444,6 +450,14 @@ fn table(r: &FitReport, output: Option<&std::path::Path>) -> String {
         r.evaluations,
         r.termination
     );
+    if let Some(t) = r.search_tolerance {
+        let _ = writeln!(
+            s,
+            "  (the search solved the NQR to Newton tolerance {t:e} and measured {:.5} there; \
+             the numbers here are one more run at the scenario's own {:e})",
+            r.search_objective, r.scenario.controller.nqr.newton.tolerance
+        );
+    }
     let _ = writeln!(s);
     let _ = writeln!(
         s,

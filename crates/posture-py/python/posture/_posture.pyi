@@ -419,10 +419,13 @@ def fit(
     speed_weight: float = 1.0,
     height: float | None = None,
     mass: float | None = None,
+    search_tolerance: float | None = 1e-3,
 ) -> dict[str, Any]:
     """Fit ``params`` of ``scenario`` to BDS files or ``(ap_m, rate_hz)`` recordings: the keys
     of ``posture-cli fit --json`` (``params``, ``objective``, ``recorded``, ``fitted``, ...),
-    with ``scenario`` the fitted :class:`Scenario`."""
+    with ``scenario`` the fitted :class:`Scenario`. ``search_tolerance``: the NQR's Newton
+    tolerance while searching (``None``: the scenario's own); what is returned is from one more
+    run at the scenario's own."""
 
 def reproduce(
     out_dir: str | os.PathLike[str] | None = None,

@@ -41,6 +41,19 @@
 //! `dt`; points that round to the same scenario are simulated once (a cache). The seeds of one
 //! evaluation run in parallel on [`FitSettings::threads`] worker threads, and the result is the
 //! same for any number of threads.
+//!
+//! # Solver accuracy during the search (NQR)
+//!
+//! The NQR solves a receding-horizon problem at every control step. The scenario's own
+//! Newton tolerance (`λ²/2 <= 1e-12 J`) resolves each plan to the rounding level, far finer
+//! than a comparison of 10-seed means can see, and it costs about three Newton directions
+//! per step. While the search runs, the NQR's solves use the looser
+//! [`FitSettings::search_tolerance`] (default [`DEFAULT_SEARCH_TOLERANCE`]); the point found
+//! is then simulated once more at the scenario's own settings, and the distance and features
+//! reported are from that run, so they are exactly what `simulate --scenario` gives for the
+//! written scenario. The distance the search measured is reported beside it
+//! ([`FitReport::search_objective`]). The LQR and the LQG solve no MPC: for them nothing
+//! changes.
 
 mod features;
 mod params;
@@ -83,6 +96,22 @@ pub const INITIAL_STEP: f64 = 0.5;
 /// Nelder-Mead stops when the standard deviation of the simplex's costs falls below this: 1e-4
 /// is a 1% change in one log ratio, below the seed-to-seed spread of any metric.
 pub const SD_TOLERANCE: f64 = 1e-4;
+/// Default Newton tolerance of the NQR's solves during the search
+/// ([`FitSettings::search_tolerance`]).
+///
+/// Reason: `λ²/2 <= tolerance · J` bounds the suboptimality of the plan before the final full
+/// Newton step, which is still taken (near the optimum it squares the error), so a plan's
+/// cost is resolved to about `tolerance²`. Measured on the NQR benchmark
+/// (`scripts/bench_fit.sh`: BDS00001, `q, noise, noise_tau`, 10 seeds of 60 s): the 10-seed
+/// means of every metric differ from the `1e-12` solves by at most 6.5e-4 relative (the COP
+/// range; mean speed 2.6e-4, RMS 1e-5), against a seed-to-seed spread of 1% (mean speed) to
+/// 84% (SDF critical time) of the mean; the MPC computes 1.03 Newton
+/// directions per step instead of 2.98; the search takes the same path to the same parameters
+/// (distance 1.347924 against 1.347946), in 84 s instead of 194 s.
+pub const DEFAULT_SEARCH_TOLERANCE: f64 = 1e-3;
+/// Largest accepted [`FitSettings::search_tolerance`]: beyond it the plan is not a solution of
+/// the MPC problem in any useful sense.
+pub const MAX_SEARCH_TOLERANCE: f64 = 0.1;
 /// Default number of simulations of the seed set.
 pub const DEFAULT_BUDGET: usize = 60;
 /// Default number of seeds per evaluation.
@@ -108,6 +137,18 @@ pub struct FitSettings {
     pub lowpass_hz: Option<f64>,
     /// Weights of the distance.
     pub weights: ObjectiveWeights,
+    /// Newton tolerance (`λ²/2 <= tolerance · J`, see
+    /// [`posture_mpc::NewtonSettings::tolerance`]) of the NQR's MPC solves while the search
+    /// runs, where it is looser than the scenario's own; `None`: the scenario's own. The point
+    /// found is simulated once more at the scenario's own tolerance for everything reported.
+    /// No effect on the LQR and the LQG. Default `Some(`[`DEFAULT_SEARCH_TOLERANCE`]`)`; range
+    /// `(0, `[`MAX_SEARCH_TOLERANCE`]`]`.
+    #[serde(default = "default_search_tolerance")]
+    pub search_tolerance: Option<f64>,
+}
+
+fn default_search_tolerance() -> Option<f64> {
+    Some(DEFAULT_SEARCH_TOLERANCE)
 }
 
 impl Default for FitSettings {
@@ -120,6 +161,7 @@ impl Default for FitSettings {
             threads: 0,
             lowpass_hz: Some(posture_metrics::BDS_LOWPASS_HZ),
             weights: ObjectiveWeights::default(),
+            search_tolerance: default_search_tolerance(),
         }
     }
 }
@@ -185,6 +227,15 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
     ] {
         if !(w.1.is_finite() && w.1 >= 0.0) {
             return Err(SimError::invalid(w.0, w.1, "a finite number >= 0"));
+        }
+    }
+    if let Some(t) = settings.search_tolerance {
+        if !(t > 0.0 && t <= MAX_SEARCH_TOLERANCE) {
+            return Err(SimError::invalid(
+                "search tolerance",
+                t,
+                format!("a Newton tolerance in (0, {MAX_SEARCH_TOLERANCE}], or none for the scenario's own"),
+            ));
         }
     }
     let rate = 1.0 / base.timing.dt_s;
@@ -314,7 +365,7 @@ pub fn fit(
             "at least one completed evaluation",
         ));
     };
-    let (Some(stats), Some(terms), Some(joints)) = (best.stats, best.terms, best.joints) else {
+    if best.stats.is_none() {
         return Err(SimError::invalid(
             "fit",
             format!(
@@ -322,6 +373,29 @@ pub fn fit(
                 state.evaluations
             ),
             "a parameter set at which the body stands (widen the bounds, or start from a standing scenario)",
+        ));
+    }
+    let search_objective = best.cost;
+    let search_tolerance = search.search_tolerance();
+    // The point found, at the scenario's own solver settings: what is reported (one more
+    // evaluation, not counted against the budget and not cut short by `stop`, so the report
+    // is always that of the written scenario).
+    let reported = if search_tolerance.is_some() {
+        search.simulate(&search.scenario(&best_values), None)?
+    } else {
+        best
+    };
+    let (Some(stats), Some(terms), Some(joints)) =
+        (reported.stats, reported.terms, reported.joints)
+    else {
+        return Err(SimError::invalid(
+            "search tolerance",
+            format!("{search_tolerance:?}"),
+            format!(
+                "a tolerance at which the point found stands at the scenario's own tolerance as \
+                 well ({} of {} seeds fall there; set none for the scenario's own)",
+                reported.falls, settings.seeds
+            ),
         ));
     };
     let scenario = Scenario {
@@ -354,8 +428,10 @@ pub fn fit(
         .collect();
     Ok(FitReport {
         params: fitted_params,
-        objective: best.cost,
+        objective: reported.cost,
         objective_terms: terms,
+        search_objective,
+        search_tolerance,
         start_objective: start_cost.unwrap_or(f64::NAN),
         evaluations: state.evaluations,
         termination: termination.into(),
@@ -365,7 +441,7 @@ pub fn fit(
         recorded,
         fitted: stats,
         fitted_joints: joints,
-        fitted_falls: best.falls,
+        fitted_falls: reported.falls,
         sdf_grid_s: sdf_grid_s(),
         scenario,
     })

@@ -34,7 +34,19 @@ pub struct FitReport {
     pub objective: f64,
     /// Its terms.
     pub objective_terms: ObjectiveTerms,
-    /// The distance at the starting point.
+    /// The distance at the fitted parameters as the search measured it: with the NQR's looser
+    /// [`search_tolerance`](Self::search_tolerance) when there is one (then `objective`,
+    /// `fitted` and the rest are from one more evaluation at the scenario's own settings),
+    /// otherwise equal to `objective`.
+    #[serde(default)]
+    pub search_objective: f64,
+    /// The NQR Newton tolerance of the search's solves
+    /// ([`FitSettings::search_tolerance`](super::FitSettings::search_tolerance)), when it
+    /// differed from the scenario's own; `None` when the search ran at the scenario's own
+    /// settings (always for the LQR and the LQG).
+    #[serde(default)]
+    pub search_tolerance: Option<f64>,
+    /// The distance at the starting point (as the search measured it).
     pub start_objective: f64,
     /// Evaluations (simulations of the seed set) used.
     pub evaluations: usize,

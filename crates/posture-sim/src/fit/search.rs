@@ -15,7 +15,7 @@ use super::{
 };
 use crate::closed_loop::{run, Recorder, RunSummary, StepRecord};
 use crate::error::{Result, SimError};
-use crate::scenario::Scenario;
+use crate::scenario::{ControllerKind, Scenario};
 
 /// One evaluation's outcome.
 #[derive(Clone)]
@@ -136,11 +136,32 @@ impl Search<'_> {
         s
     }
 
-    /// Simulate the seed set at a scenario (no caching, no counting).
-    fn simulate(&self, s: &Scenario) -> Result<Evaluation> {
+    /// The NQR Newton tolerance the search's solves use where it differs from the scenario's
+    /// own: [`FitSettings::search_tolerance`] when the controller is the NQR and it is looser
+    /// than the base scenario's tolerance, `None` otherwise.
+    pub(super) fn search_tolerance(&self) -> Option<f64> {
+        let own = self.base.controller.nqr.newton.tolerance;
+        self.settings
+            .search_tolerance
+            .filter(|&t| self.base.controller.kind == ControllerKind::Nqr && t > own)
+    }
+
+    /// The scenario the search simulates at `values`: [`Search::scenario`] with the search's
+    /// NQR tolerance.
+    fn searched_scenario(&self, values: &[f64]) -> Scenario {
+        let mut s = self.scenario(values);
+        if let Some(t) = self.search_tolerance() {
+            s.controller.nqr.newton.tolerance = t;
+        }
+        s
+    }
+
+    /// Simulate the seed set at a scenario (no caching, no counting); `stop` ends the runs
+    /// early.
+    pub(super) fn simulate(&self, s: &Scenario, stop: Option<&AtomicBool>) -> Result<Evaluation> {
         s.validate()?;
         let n = self.settings.seeds;
-        let runs = run_seeds(&self.pool, s, n, self.stop)?;
+        let runs = run_seeds(&self.pool, s, n, stop)?;
         let falls = runs.iter().filter(|(r, _)| r.fell).count();
         if falls > 0 {
             return Ok(Evaluation {
@@ -169,7 +190,7 @@ impl Search<'_> {
 
     /// The cost at `values`: cached, counted against the budget.
     pub(super) fn evaluate(&self, values: &[f64]) -> std::result::Result<Evaluation, EndSearch> {
-        let s = self.scenario(values);
+        let s = self.searched_scenario(values);
         let key: Vec<u64> = self.params.iter().map(|p| p.get(&s).to_bits()).collect();
         {
             let mut st = self.state.lock().expect("fit state");
@@ -185,7 +206,7 @@ impl Search<'_> {
                 return Err(EndSearch);
             }
         }
-        let e = match self.simulate(&s) {
+        let e = match self.simulate(&s, self.stop) {
             Ok(e) => e,
             Err(err) => {
                 let mut st = self.state.lock().expect("fit state");
