@@ -117,6 +117,25 @@ pub struct BodyArgs {
     /// Body from a TOML file: optional `preset = "..."` plus fields that override it.
     #[arg(long, value_name = "FILE.toml")]
     pub body_file: Option<PathBuf>,
+    /// Subject height, m: the body is Winter's anthropometry (segment lengths, masses, centres
+    /// of mass and inertias as fractions) scaled to --height and --mass.
+    #[arg(long, value_name = "M", requires = "mass", conflicts_with_all = ["body", "body_file"], allow_negative_numbers = true)]
+    pub height: Option<f64>,
+    /// Subject mass, kg (with --height).
+    #[arg(
+        long,
+        value_name = "KG",
+        requires = "height",
+        allow_negative_numbers = true
+    )]
+    pub mass: Option<f64>,
+}
+
+impl BodyArgs {
+    /// Whether any flag chooses a body.
+    pub fn given(&self) -> bool {
+        self.body.is_some() || self.body_file.is_some() || self.height.is_some()
+    }
 }
 
 /// Arguments of `linearize`.

@@ -1,4 +1,4 @@
-//! Resolving `--body` / `--body-file` into a validated [`Body`].
+//! Resolving `--body` / `--body-file` / `--height --mass` into a validated [`Body`].
 
 use anyhow::Context;
 use posture_model::Body;
@@ -6,8 +6,12 @@ use posture_model::Body;
 use crate::args::BodyArgs;
 use crate::InputError;
 
-/// The body chosen by the user (default `li2012`).
+/// The body chosen by the user (default `li2012`; `--height` with `--mass`: Winter's
+/// anthropometry scaled to them).
 pub fn resolve(args: &BodyArgs) -> anyhow::Result<Body> {
+    if let (Some(h), Some(m)) = (args.height, args.mass) {
+        return Ok(Body::from_height_mass(h, m)?);
+    }
     let body = match (&args.body, &args.body_file) {
         (_, Some(path)) => {
             let text = read_input("--body-file", path, MAX_BODY_FILE_BYTES)?;

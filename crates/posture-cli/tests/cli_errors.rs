@@ -32,6 +32,13 @@ fn bad_inputs(dir: &std::path::Path) -> Vec<(Vec<String>, &'static str)> {
         (s(&["--dt", "0.03"]), "nearest valid delays"),
         (s(&["--duration", "-5"]), "duration_s"),
         (s(&["--body", "giraffe"]), "giraffe"),
+        (s(&["--height", "3.5", "--mass", "70"]), "height"),
+        (s(&["--height", "1.7", "--mass", "0"]), "mass"),
+        (s(&["--height", "1.7"]), "--mass"),
+        (
+            s(&["--height", "1.7", "--mass", "70", "--body", "winter"]),
+            "--body",
+        ),
         (s(&["--body-file", &missing]), "--body-file"),
         (
             vec!["--body-file".into(), bad_body.display().to_string()],

@@ -15,6 +15,7 @@ use crate::errors::model_err;
 /// paper's Tables I-II, default; ``winter``, Winter's anthropometry; ``mihelj2003``, the
 /// second paper's subject). ``Body.from_toml(text)``: an optional ``preset = "..."`` key plus
 /// fields that override it (``height = 1.8``, ``[trunk] mass = 55.0``).
+/// ``Body.from_height_mass(height, mass)``: Winter's anthropometry scaled to a subject.
 ///
 /// Raises ValueError for an unknown preset or invalid TOML / parameters.
 #[pyclass(name = "Body", module = "posture", frozen, eq)]
@@ -43,6 +44,17 @@ impl PyBody {
     #[staticmethod]
     fn presets() -> Vec<&'static str> {
         PRESETS.to_vec()
+    }
+
+    /// A subject's body: Winter's anthropometry (segment lengths, masses, centres of mass and
+    /// inertias as fractions of height and mass) scaled to ``height`` (m) and ``mass`` (kg),
+    /// as ``posture-cli simulate --height M --mass KG``. ValueError outside the accepted
+    /// ranges (the message gives them).
+    #[staticmethod]
+    fn from_height_mass(height: f64, mass: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Body::from_height_mass(height, mass).map_err(model_err)?,
+        })
     }
 
     /// Parse a body from TOML (optional ``preset`` key, default ``li2012``, plus overrides;

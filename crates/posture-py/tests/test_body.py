@@ -67,3 +67,24 @@ def test_errors():
         posture.Body.from_toml("height = 0.5")
     with pytest.raises(TypeError):
         posture.linearize(body=3)
+
+
+def test_a_subjects_body_from_height_and_mass():
+    b = posture.Body.from_height_mass(1.8, 80.0)
+    assert b.height == pytest.approx(1.8)
+    assert b.total_mass == pytest.approx(80.0)
+    assert b.name.startswith("winter-scaled")
+    # Winter's fractions, scaled: the same body as the winter preset at its own size.
+    w = posture.Body("winter")
+    same = posture.Body.from_height_mass(w.height, w.total_mass)
+    assert same.leg["length"] == pytest.approx(w.leg["length"])
+    assert same.trunk["mass"] == pytest.approx(w.trunk["mass"])
+    with pytest.raises(ValueError, match="height"):
+        posture.Body.from_height_mass(3.5, 70.0)
+    with pytest.raises(ValueError, match="mass"):
+        posture.Body.from_height_mass(1.7, -2.0)
+
+
+def test_a_subjects_body_agrees_with_the_cli(cli):
+    j = cli("linearize", "--height", "1.8", "--mass", "80", "--json")
+    assert posture.Body.from_height_mass(1.8, 80.0).to_dict() == j["body"]

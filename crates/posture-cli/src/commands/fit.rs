@@ -51,17 +51,6 @@ pub struct FitFlags {
     /// Largest number of evaluations (each simulates every seed once). Default 60.
     #[arg(long, value_name = "EVALS")]
     pub budget: Option<usize>,
-    /// Subject height, m: the body is Winter's anthropometry scaled to --height and --mass.
-    #[arg(long, value_name = "M", requires = "mass", conflicts_with_all = ["body", "body_file"], allow_negative_numbers = true)]
-    pub height: Option<f64>,
-    /// Subject mass, kg (with --height).
-    #[arg(
-        long,
-        value_name = "KG",
-        requires = "height",
-        allow_negative_numbers = true
-    )]
-    pub mass: Option<f64>,
     /// Low-pass cutoff applied to recorded and simulated COP alike, Hz (0: none). Default 10.
     #[arg(long, value_name = "HZ", default_value_t = posture_metrics::BDS_LOWPASS_HZ, allow_negative_numbers = true)]
     pub lowpass: f64,
@@ -229,9 +218,6 @@ pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial
         .map(|p| read_trial(f, p))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let mut scenario = super::simulate::scenario_from_args(&a.sim)?;
-    if let (Some(h), Some(m)) = (f.height, f.mass) {
-        scenario.body = posture_model::Body::from_height_mass(h, m)?;
-    }
     if a.sim.dt.is_none() {
         // One simulated step per recorded sample, so the two are compared at the same rate.
         scenario.timing.dt_s = 1.0 / trials[0].rate_hz;

@@ -40,7 +40,7 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
         }
         None => Scenario::default(),
     };
-    let body = if a.body.body.is_some() || a.body.body_file.is_some() {
+    let body = if a.body.given() {
         Some(crate::body_arg::resolve(&a.body)?)
     } else {
         None

@@ -36,6 +36,10 @@ class Body:
     def presets() -> list[str]:
         """Names of the built-in presets."""
     @staticmethod
+    def from_height_mass(height: float, mass: float) -> Body:
+        """Winter's anthropometry scaled to ``height`` (m) and ``mass`` (kg), as
+        ``posture-cli simulate --height M --mass KG``. ValueError outside the accepted ranges."""
+    @staticmethod
     def from_toml(text: str) -> Body:
         """Optional ``preset = "..."`` plus overrides; validated. ValueError on any problem."""
     def to_toml(self) -> str:
