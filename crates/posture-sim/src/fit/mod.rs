@@ -138,7 +138,7 @@ pub struct FitSettings {
     /// Weights of the distance.
     pub weights: ObjectiveWeights,
     /// Newton tolerance (`λ²/2 <= tolerance · J`, see
-    /// [`posture_mpc::NewtonSettings::tolerance`]) of the NQR's MPC solves while the search
+    /// [`posture_mpc::nqr::NewtonSettings::tolerance`]) of the NQR's MPC solves while the search
     /// runs, where it is looser than the scenario's own; `None`: the scenario's own. The point
     /// found is simulated once more at the scenario's own tolerance for everything reported.
     /// No effect on the LQR and the LQG. Default `Some(`[`DEFAULT_SEARCH_TOLERANCE`]`)`; range
