@@ -388,9 +388,10 @@ pub fn fit(
     let (Some(stats), Some(terms), Some(joints)) =
         (reported.stats, reported.terms, reported.joints)
     else {
+        // Only reachable after the re-simulation (the best point of the search stands).
         return Err(SimError::invalid(
             "search tolerance",
-            format!("{search_tolerance:?}"),
+            search_tolerance.unwrap_or(f64::NAN),
             format!(
                 "a tolerance at which the point found stands at the scenario's own tolerance as \
                  well ({} of {} seeds fall there; set none for the scenario's own)",
