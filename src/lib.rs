@@ -1,7 +1,7 @@
 //! # posture
 //!
 //! Facade crate of the posture toolkit. It re-exports the library crates, in their dependency
-//! order (DESIGN.md section 1):
+//! order (ARCHITECTURE.md section 1):
 //!
 //! - [`model`] (`posture-model`): body parameters, dynamics, centre of pressure,
 //!   linearization, nondimensionalization, discretization, delays.
@@ -13,7 +13,7 @@
 //! - [`io`] (`posture-io`): files: MCAP writer and reader (schemas derived from the message
 //!   types), SVG figures, atomic output files.
 //!
-//! See `DESIGN.md` conventions summarised in the README.
+//! See `ARCHITECTURE.md` conventions summarised in the README.
 
 pub use posture_io as io;
 pub use posture_metrics as metrics;

@@ -2,7 +2,7 @@
 //!
 //! Columns ([`CSV_HEADER`]), SI units as their names say: time `t_s` (s); the true state
 //! `theta1_rad, theta2_rad, theta1_dot_rad_s, theta2_dot_rad_s` (ankle and hip angle, rad,
-//! positive forward lean of the legs and flexion of the trunk relative to the legs, DESIGN.md
+//! positive forward lean of the legs and flexion of the trunk relative to the legs, ARCHITECTURE.md
 //! section 2, and their rates, rad/s); the controller's estimate `est_*` of the state at which
 //! its command acts (`x̂(k + n_a | k)`); the commands `cmd_ankle_nm, cmd_hip_nm` issued at the
 //! step and the torques `torque_ankle_nm, torque_hip_nm` acting during it (N m); the plant's

@@ -1,6 +1,6 @@
 //! # posture-io
 //!
-//! Files of the posture toolkit (DESIGN.md section 1): everything that reads or writes a file,
+//! Files of the posture toolkit (ARCHITECTURE.md section 1): everything that reads or writes a file,
 //! so that the CLI and the Python package write the same files from the same code.
 //!
 //! - [`mcap`]: a run as an [MCAP](https://mcap.dev) file. [`McapRecorder`] streams a run as it

@@ -39,7 +39,7 @@ pub fn cop_metrics(cop_m: &[f64]) -> Result<CopMetrics> {
     })
 }
 
-/// The posturography statistics of one COP axis (DESIGN.md §8: AP COP RMS, range, mean speed
+/// The posturography statistics of one COP axis (ARCHITECTURE.md §8: AP COP RMS, range, mean speed
 /// and mean frequency), the same for simulated runs and recordings. The first two fields are
 /// those of [`CopMetrics`], computed by [`cop_metrics`] (bit-identical).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

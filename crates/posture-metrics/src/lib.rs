@@ -17,7 +17,7 @@
 //!   `(1/N)||phi||_2` columns is about `0.8 sqrt(N)`). The length-independent RMS is reported
 //!   beside it as [`JointMetrics::rms_deg`].
 //! * Energy: the table headers print `sum |u Δφ̇|` (a rate increment), while the text defines
-//!   `E_i = sum_k |u_i(k) Δφ_i(k)|`; the project (DESIGN.md §8) uses the angle increment,
+//!   `E_i = sum_k |u_i(k) Δφ_i(k)|`; the project (ARCHITECTURE.md §8) uses the angle increment,
 //!   `E = sum_k |u_k (phi_{k+1} - phi_k)|`, which has the unit of work (N m rad = J; the paper's
 //!   "kg (m/s)²" is the same unit).
 //! * COP RMS is taken about the record's mean (the sway amplitude, independent of where the mean

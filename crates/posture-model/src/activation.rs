@@ -2,7 +2,7 @@
 //!
 //! The command `u_c` (torque the nervous system asks for) reaches the joint as the activated
 //! torque `a` through a first-order lag of time constant `τ_a` (`activation_tau_s`, default
-//! 0.1 s, DESIGN.md section 6). As a state-space block for both joints
+//! 0.1 s, ARCHITECTURE.md section 6). As a state-space block for both joints
 //! (`a = [a_ankle, a_hip]`):
 //!
 //! ```text

@@ -1,6 +1,6 @@
 //! Body parameters of the sagittal-plane double inverted pendulum, and presets.
 //!
-//! # Geometry and signs (DESIGN.md section 2)
+//! # Geometry and signs (ARCHITECTURE.md section 2)
 //!
 //! The foot is fixed to the ground. The ankle joint sits `foot.ankle_height` above the
 //! ground, at horizontal position 0; `x` is positive anterior (forward), `z` up.

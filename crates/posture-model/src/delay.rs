@@ -1,6 +1,6 @@
 //! Sensory and motor delays, and the delay-augmented system.
 //!
-//! # Conventions (DESIGN.md section 4)
+//! # Conventions (ARCHITECTURE.md section 4)
 //!
 //! With sampling interval `δ`, the sensory delay is `τ_s = n_s δ` and the motor delay
 //! `τ_a = n_a δ`. The controller sees `y(k) = x(k - n_s)` and knows the commands it has issued;

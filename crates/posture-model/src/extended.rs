@@ -40,7 +40,7 @@
 //! delay are given in seconds and converted to the model's time unit. `time_unit_s` is the
 //! length of the model's time unit in seconds (1 in SI, `β = sqrt(L/g)` when dimensionless),
 //! so eigenvalues of `A` (or of any closed loop built on it) divided by `time_unit_s` are
-//! poles in 1/s. Controllers design on the dimensionless plant (DESIGN.md section 3):
+//! poles in 1/s. Controllers design on the dimensionless plant (ARCHITECTURE.md section 3):
 //! angles rad, rates per `τ`, torques (commands, activations, the measured ankle torque) in
 //! `M g L`, COP in `L`.
 

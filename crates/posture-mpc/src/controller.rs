@@ -1,6 +1,6 @@
 //! The [`Controller`] trait shared by the LQR and the NQR.
 //!
-//! # Timing convention (DESIGN.md sections 3-4)
+//! # Timing convention (ARCHITECTURE.md sections 3-4)
 //!
 //! At step `k` the controller is handed the estimate of the body state at the step at which
 //! the command it issues now will act, `x̂(k + n_a | k)` (the estimator has already predicted

@@ -267,7 +267,7 @@ impl KalmanPredictor {
         self.p_post = Matrix4::zeros();
     }
 
-    /// One step in the order of the closed loop's protocol (DESIGN.md section 4): record
+    /// One step in the order of the closed loop's protocol (ARCHITECTURE.md section 4): record
     /// `commanded = u_c(k − 1)`, the command issued at the previous step (zero at the first
     /// step), then process `y(k)` and return `x̂(k + n_a | k)`. Equivalent to
     /// [`KalmanPredictor::commanded`] followed by [`KalmanPredictor::predict_from`]

@@ -1,5 +1,5 @@
 //! Kalman filter/predictor for a plant driven by band-limited (first-order low-pass) joint
-//! torque noise, the motor noise of DESIGN.md section 5.
+//! torque noise, the motor noise of ARCHITECTURE.md section 5.
 //!
 //! # Model (dimensionless, per step `k`)
 //!

@@ -4,7 +4,7 @@
 //!
 //! # Units and time
 //!
-//! The design works on the *dimensionless* extended plant (DESIGN.md section 3): time
+//! The design works on the *dimensionless* extended plant (ARCHITECTURE.md section 3): time
 //! `τ = t / β`, angles rad, rates per `τ`, torques (commands, activations, the measured ankle
 //! torque) in `M g L`, COP in `L`. [`LqgDesign::time_unit_s`] is `β` (s): every pole returned
 //! here is in 1/τ, and `pole / time_unit_s` is in 1/s ([`TaggedPole::per_second`]).

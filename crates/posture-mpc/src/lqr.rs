@@ -10,12 +10,12 @@
 //! Q = q cᵀc,   N = q cᵀd,   R = q dᵀd + diag(r1, r2).
 //! ```
 //!
-//! No `dt` factor (as in the paper, DESIGN.md section 3). The infinite-horizon optimum is
+//! No `dt` factor (as in the paper, ARCHITECTURE.md section 3). The infinite-horizon optimum is
 //! `u(k) = −K x(k)` with `K` from the DARE (see [`crate::riccati`]).
 //!
 //! # Delays: two equivalent designs
 //!
-//! With sensory delay `n_s` and motor delay `n_a` steps (DESIGN.md section 4), the command
+//! With sensory delay `n_s` and motor delay `n_a` steps (ARCHITECTURE.md section 4), the command
 //! `u_c(k)` issued at step `k` acts at `k + n_a`, and the controller knows `x(k − n_s)` and
 //! its past commands.
 //!

@@ -314,7 +314,7 @@ fn noise_free_prediction_is_the_true_future_state() {
     }
 }
 
-/// Per-step state-noise standard deviation for a level `sigma` defined at 0.1 s (DESIGN.md
+/// Per-step state-noise standard deviation for a level `sigma` defined at 0.1 s (ARCHITECTURE.md
 /// section 5; the production rule lives in `posture-sim`): `sigma sqrt(dt / 0.1 s)`.
 fn state_noise_sigma_per_step(sigma: f64, dt_s: f64) -> f64 {
     sigma * (dt_s / 0.1).sqrt()

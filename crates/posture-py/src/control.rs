@@ -1,5 +1,5 @@
 //! `posture.lqr` and `posture.Nqr`: the controllers' designs and open-loop solves, in the
-//! first paper's dimensionless units (DESIGN.md section 3).
+//! first paper's dimensionless units (ARCHITECTURE.md section 3).
 
 use nalgebra::Vector4;
 use numpy::ndarray::{Array1, Array2};

@@ -1,6 +1,6 @@
 //! Python bindings of posture (`import posture`; native module `posture._posture`).
 //!
-//! Thin by design (DESIGN.md section 1): every function parses its arguments, calls
+//! Thin by design (ARCHITECTURE.md section 1): every function parses its arguments, calls
 //! `posture-model` / `posture-mpc` / `posture-sim` / `posture-io`, and copies the results into numpy arrays and dicts (with
 //! the keys of `posture-cli ... --json`). No numerics here. Long calls release the GIL.
 //! Library errors become `ValueError` (bad input) or `posture.SolverError` (solver trouble),

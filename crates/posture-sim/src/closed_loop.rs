@@ -1,5 +1,5 @@
 //! The closed loop: true plant, process and sensor noise, delayed measurement, estimator,
-//! controller and torque delay (DESIGN.md sections 4, 5 and 7).
+//! controller and torque delay (ARCHITECTURE.md sections 4, 5 and 7).
 //!
 //! # One step `k` (sampling interval `dt`)
 //!
@@ -590,7 +590,7 @@ struct Fall {
     reason: String,
 }
 
-/// Whether the state or COP of this step is a fall (DESIGN.md section 7), and why.
+/// Whether the state or COP of this step is a fall (ARCHITECTURE.md section 7), and why.
 ///
 /// Both plants: the COP leaving `[heel_x, toe_x]` is a `support` fall (unless the scenario
 /// ignores the base of support on the linear plant). The nonlinear plant also falls when an

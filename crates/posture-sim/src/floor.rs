@@ -1,4 +1,4 @@
-//! The predictability floor (DESIGN.md section 7): the standard deviation, per joint, of the
+//! The predictability floor (ARCHITECTURE.md section 7): the standard deviation, per joint, of the
 //! error of the best possible prediction of the body's state across the loop delay.
 //!
 //! # Definition

@@ -1,6 +1,6 @@
 //! # posture-sim
 //!
-//! Simulation of the posture problem (DESIGN.md sections 4, 5 and 7):
+//! Simulation of the posture problem (ARCHITECTURE.md sections 4, 5 and 7):
 //!
 //! - [`scenario`]: everything a run needs, with units, defaults, validation and TOML.
 //! - [`overrides`]: the one override type of the CLI's flags and Python's keywords.

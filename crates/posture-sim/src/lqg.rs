@@ -1,5 +1,5 @@
 //! The second paper's LQG (Mihelj, Munih & Ponikvar 2003) in the closed loop
-//! (`controller.kind = "lqg"`, DESIGN.md section 6).
+//! (`controller.kind = "lqg"`, ARCHITECTURE.md section 6).
 //!
 //! # What the plant does
 //!

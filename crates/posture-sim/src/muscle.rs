@@ -1,6 +1,6 @@
 //! The muscles in the closed loop: first-order activation between the delayed command and
 //! the joint torque (the second paper's muscle model), for the LQG and for the LQR with
-//! `controller.activation = true` (DESIGN.md section 6).
+//! `controller.activation = true` (ARCHITECTURE.md section 6).
 //!
 //! # What the plant does
 //!

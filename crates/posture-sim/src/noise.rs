@@ -1,4 +1,4 @@
-//! The one noise-scaling rule (DESIGN.md section 5).
+//! The one noise-scaling rule (ARCHITECTURE.md section 5).
 //!
 //! The first paper defines its noise level `σ` at a sampling interval of 0.1 s
 //! ([`NOISE_REFERENCE_DT_S`]). So that the noise intensity, and with it the sway, does not

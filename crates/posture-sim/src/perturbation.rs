@@ -1,4 +1,4 @@
-//! Deterministic perturbations on top of the noise (DESIGN.md section 5): pulses, steps, ramps
+//! Deterministic perturbations on top of the noise (ARCHITECTURE.md section 5): pulses, steps, ramps
 //! and sines of ankle torque, hip torque (N m) or support-surface acceleration (m/s²).
 //!
 //! # When a perturbation acts

@@ -2,7 +2,7 @@
 //! validation. Loads from TOML; front ends override fields from their flags.
 //!
 //! Units: SI for times (s) and the initial state (rad, rad/s); noise levels and the cost
-//! weights are in the first paper's dimensionless units (DESIGN.md sections 3 and 5).
+//! weights are in the first paper's dimensionless units (ARCHITECTURE.md sections 3 and 5).
 
 use serde::{Deserialize, Serialize};
 
@@ -11,7 +11,7 @@ use posture_mpc::{NqrSettings, RiccatiSettings};
 
 use crate::error::{Result, SimError};
 
-/// Where the process noise enters the plant (DESIGN.md section 5).
+/// Where the process noise enters the plant (ARCHITECTURE.md section 5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum NoiseInput {
@@ -101,7 +101,7 @@ impl Default for Timing {
     }
 }
 
-/// Neural delays (DESIGN.md section 4): `[delays]` in TOML.
+/// Neural delays (ARCHITECTURE.md section 4): `[delays]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Delays {
@@ -120,7 +120,7 @@ impl Default for Delays {
     }
 }
 
-/// Process and sensor noise (DESIGN.md section 5): `[noise]` in TOML.
+/// Process and sensor noise (ARCHITECTURE.md section 5): `[noise]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Noise {
@@ -217,7 +217,7 @@ impl Default for ControllerSpec {
     }
 }
 
-/// What happens when the COP leaves the foot (DESIGN.md section 7).
+/// What happens when the COP leaves the foot (ARCHITECTURE.md section 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum BaseOfSupport {
@@ -342,7 +342,7 @@ pub const DEFAULT_ACTIVATION_TAU_S: f64 = 0.4;
 pub const SMALL_STATE_NOISE: f64 = 0.0006;
 
 impl Default for Scenario {
-    /// The default: a young adult standing quietly (DESIGN.md section 2), see
+    /// The default: a young adult standing quietly (ARCHITECTURE.md section 2), see
     /// [`DEFAULT_NOISE`]. The papers' conditions are [`Scenario::named`] scenarios.
     fn default() -> Self {
         Self {

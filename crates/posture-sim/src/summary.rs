@@ -10,7 +10,7 @@ use crate::error::Result;
 use crate::floor::{PredictabilityFloor, Standable};
 use crate::scenario::BaseOfSupport;
 
-/// Why a run ended before its duration (DESIGN.md section 7).
+/// Why a run ended before its duration (ARCHITECTURE.md section 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FallKind {

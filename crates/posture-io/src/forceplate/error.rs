@@ -79,7 +79,7 @@ pub enum ForcePlateError {
 
 impl ForcePlateError {
     /// `true` when the error was caused by the caller's input (always, for these readers: an
-    /// unreadable file is bad input too, DESIGN.md §7).
+    /// unreadable file is bad input too, ARCHITECTURE.md §7).
     pub fn is_bad_input(&self) -> bool {
         true
     }

@@ -119,7 +119,7 @@ pub const MIN_SAMPLES: usize = 3;
 /// overridden with an explicit rate.
 pub const RATE_REL_TOL: f64 = 0.01;
 
-/// The posturography of one recording (DESIGN.md §8): planar measures, the AP statistics and
+/// The posturography of one recording (ARCHITECTURE.md §8): planar measures, the AP statistics and
 /// the AP stabilogram diffusion fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrialAnalysis {

@@ -1,6 +1,6 @@
 //! NQR: receding-horizon control with the quartic (or any even power) COP cost.
 //!
-//! # The open-loop problem (DESIGN.md sections 3, 4 and 6)
+//! # The open-loop problem (ARCHITECTURE.md sections 3, 4 and 6)
 //!
 //! At controller step `k` the estimator hands over `x0 = x̂(k + n_a | k)`, the predicted body
 //! state at the step at which the command issued now acts. The decisions are the commands

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{MpcError, Result};
 
-/// Default look-ahead, seconds (the first paper's 4 s; DESIGN.md section 3).
+/// Default look-ahead, seconds (the first paper's 4 s; ARCHITECTURE.md section 3).
 pub const DEFAULT_HORIZON_S: f64 = 4.0;
 
 /// Relative tolerance when checking that a horizon is a whole number of steps (absorbs the
@@ -77,7 +77,7 @@ pub fn horizon_steps(horizon_s: f64, dt_s: f64) -> Result<usize> {
 }
 
 /// Weights of the stage cost `q c^p + r1 u1² + r2 u2²` (dimensionless COP `c` in units of `L`,
-/// torques in units of `M g L`; no `1/2` factor and no `dt` factor: DESIGN.md section 3).
+/// torques in units of `M g L`; no `1/2` factor and no `dt` factor: ARCHITECTURE.md section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NqrWeights {
     /// Weight of the COP power, `>= 0`. Default 10 (first paper).

@@ -1,12 +1,12 @@
 //! Reproduction studies: every claim of both papers, our number with its 95% interval over
-//! seeds, and a verdict computed from the numbers (DESIGN.md section 9).
+//! seeds, and a verdict computed from the numbers (ARCHITECTURE.md section 9).
 //!
 //! [`reproduce`] plans every run the selected claims need ([`Study`]; a scenario needed by
 //! two claims is run once), runs them all in parallel with one progress count, then
 //! evaluates each claim from the runs ([`Runs`]). A claim is evaluated under several
 //! **conditions**: for the first paper, the printed `li2012` body and the realistic `winter`
 //! body, each under both readings of "a delay of d" ([`DelayReading`]: `d` sensory plus `d`
-//! motor, DESIGN.md section 4, or `d` for the whole loop). Each condition is a list of
+//! motor, ARCHITECTURE.md section 4, or `d` for the whole loop). Each condition is a list of
 //! [`Check`]s against [`Thresholds`]; [`verdict`] says how checks become verdicts.
 //!
 //! The report ([`ReproReport`]) is data: `posture-io` writes it as HTML, Markdown and
@@ -286,7 +286,7 @@ impl ReproSettings {
     }
 }
 
-/// The two readings of "a delay of d" (DESIGN.md section 4).
+/// The two readings of "a delay of d" (ARCHITECTURE.md section 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DelayReading {

@@ -8,7 +8,7 @@
 //! ([`DelayReading::EachWay`]: `d` sensory plus `d` motor; [`DelayReading::Loop`]: `d` in
 //! all). Otherwise the paper's conditions: linear plant, dt 0.01 s, NQR with `q = 10`,
 //! `r1 = r2 = 1`, 4 s look-ahead, white state noise `||ε||` at the paper's 0.1 s interval
-//! (DESIGN.md section 5), Kalman predictor. The tables' runs let the linear plant go on when
+//! (ARCHITECTURE.md section 5), Kalman predictor. The tables' runs let the linear plant go on when
 //! the COP leaves the foot, as the paper's did (`base_of_support = ignore`; only a
 //! divergence past pi ends them); "stands" is judged with the base of support checked.
 
