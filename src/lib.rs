@@ -10,6 +10,8 @@
 //! - [`mpc`] (`posture-mpc`): Riccati solvers, LQR, Kalman filter/predictor, the quartic
 //!   MPC (NQR).
 //! - [`sim`] (`posture-sim`): scenarios, the closed loop, recorders and ensembles.
+//! - [`study`] (`posture-study`): fitting a scenario to force-plate recordings, and the
+//!   reproduction study of both papers' claims with their verdicts.
 //! - [`io`] (`posture-io`): files: MCAP writer and reader (schemas derived from the message
 //!   types), SVG figures, atomic output files.
 //!
@@ -20,3 +22,4 @@ pub use posture_metrics as metrics;
 pub use posture_model as model;
 pub use posture_mpc as mpc;
 pub use posture_sim as sim;
+pub use posture_study as study;

@@ -10,8 +10,8 @@
 mod common;
 
 use common::{bds_dir, bds_trials};
-use posture::sim::fit::{recorded_features, scenario_features, FeatureStats};
 use posture::sim::Scenario;
+use posture::study::fit::{recorded_features, scenario_features, FeatureStats};
 
 /// The fitted trials (eyes open, firm surface; subjects 1 and 12).
 const TRIALS: [&str; 6] = [

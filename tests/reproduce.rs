@@ -4,7 +4,7 @@
 mod common;
 
 use common::{bds_dir, bds_trials};
-use posture::sim::reproduce::{
+use posture::study::reproduce::{
     reproduce, PaperSelection, RecordedSubject, ReproSettings, Verdict, CLAIM_IDS,
 };
 

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use posture::io::forceplate::{find_bds_dir, read_bds};
-use posture::sim::fit::RecordedTrial;
+use posture::study::fit::RecordedTrial;
 
 /// Where the shared BDS subset is (`$POSTURE_BDS_DIR`, or `shared/data/bds` in or beside the
 /// checkout); `None` without it.

@@ -141,6 +141,8 @@ fn exit_code(err: &anyhow::Error) -> u8 {
             Some(e.is_bad_input())
         } else if let Some(e) = cause.downcast_ref::<posture_io::IoError>() {
             Some(e.is_bad_input())
+        } else if let Some(e) = cause.downcast_ref::<posture_study::StudyError>() {
+            Some(e.is_bad_input())
         } else {
             cause
                 .downcast_ref::<posture_sim::SimError>()

@@ -18,7 +18,7 @@
 //!   moment columns, C3D force platforms of types 2 and 4) and their posturography metrics.
 //! - [`csv`]: a run streamed as CSV, one row per step ([`CsvRecorder`], columns in
 //!   [`CSV_HEADER`]).
-//! - [`report`]: the reproduction report of `posture_sim::reproduce` ([`write_report`]):
+//! - [`report`]: the reproduction report of `posture_study::reproduce` ([`write_report`]):
 //!   `report.html` (self-contained, inline SVG), `report.md`, `results.json` (described by
 //!   `schemas/reproduce.schema.json`) and `figures/NAME.svg`.
 //! - [`atomic`]: output files that are complete or absent (temporary name, renamed when

@@ -21,7 +21,7 @@ fn eyes_open_firm_gives_subjects_1_and_12_with_three_trials_each() {
     assert_eq!(s12.height_m, Some(1.815));
     assert_eq!(s1.mass_kg, Some(54.2));
     assert_eq!(s12.mass_kg, Some(67.8));
-    let names = |s: &posture_sim::reproduce::RecordedSubject| -> Vec<String> {
+    let names = |s: &posture_study::reproduce::RecordedSubject| -> Vec<String> {
         s.trials
             .iter()
             .map(|t| {

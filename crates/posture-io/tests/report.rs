@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use posture_io::report::{figure::validate, HTML_FILE, JSON_FILE, MARKDOWN_FILE};
 use posture_io::IoError;
 use posture_io::{render_figure, render_html, render_markdown, results_json, write_report};
-use posture_sim::reproduce::{
+use posture_study::reproduce::{
     Check, Claim, ConditionResult, DelayReading, Estimate, Figure, Panel, RefLine, ReproReport,
     ReproSettings, Series, SeriesStyle, Thresholds,
 };

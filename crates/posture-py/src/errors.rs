@@ -13,6 +13,7 @@ use posture_metrics::MetricsError;
 use posture_model::ModelError;
 use posture_mpc::MpcError;
 use posture_sim::SimError;
+use posture_study::StudyError;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::PyErr;
 
@@ -54,6 +55,18 @@ pub fn metrics_err(e: MetricsError) -> PyErr {
 pub fn sim_err(e: SimError) -> PyErr {
     match e {
         SimError::Recorder(m) => PyOSError::new_err(m),
+        e => classified(e.is_bad_input(), e.to_string()),
+    }
+}
+
+/// `StudyError` to a Python exception: a wrapped `SimError`, `ModelError` or `MetricsError` as
+/// those are,
+/// the study's own bad input a `ValueError`.
+pub fn study_err(e: StudyError) -> PyErr {
+    match e {
+        StudyError::Sim(e) => sim_err(e),
+        StudyError::Model(e) => model_err(e),
+        StudyError::Metrics(e) => metrics_err(e),
         e => classified(e.is_bad_input(), e.to_string()),
     }
 }

@@ -1,15 +1,15 @@
-//! Fitting a scenario to force-plate recordings: a thin wrapper of `posture_sim::fit`, with
+//! Fitting a scenario to force-plate recordings: a thin wrapper of `posture_study::fit`, with
 //! the keys of `posture-cli fit --json`.
 
 use std::path::PathBuf;
 
 use numpy::{AllowTypeChange, PyArrayLike1};
-use posture_sim::fit::{fit as sim_fit, FitParam, FitSettings, ObjectiveWeights, RecordedTrial};
+use posture_study::fit::{fit as sim_fit, FitParam, FitSettings, ObjectiveWeights, RecordedTrial};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{series, to_py};
-use crate::errors::{invalid, sim_err};
+use crate::errors::{invalid, study_err};
 use crate::interrupt::run_interruptible;
 use crate::scenario::PyScenario;
 
@@ -77,7 +77,7 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 #[pyo3(signature = (recordings, scenario=None, *, params=None,
                     seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None,
                     rms_weight=1.0, speed_weight=1.0, height=None, mass=None,
-                    search_tolerance=Some(posture_sim::fit::DEFAULT_SEARCH_TOLERANCE)),
+                    search_tolerance=Some(posture_study::fit::DEFAULT_SEARCH_TOLERANCE)),
        text_signature = "(recordings, scenario=None, *, params=None, seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None, rms_weight=1.0, speed_weight=1.0, height=None, mass=None, search_tolerance=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
@@ -122,12 +122,12 @@ pub fn fit<'py>(
     let params = params
         .unwrap_or_else(|| vec!["q".into(), "delay".into(), "noise".into()])
         .iter()
-        .map(|p| FitParam::parse(p).map_err(sim_err))
+        .map(|p| FitParam::parse(p).map_err(study_err))
         .collect::<PyResult<Vec<_>>>()?;
     let bounds = bounds
         .unwrap_or_default()
         .into_iter()
-        .map(|(k, (lo, hi))| Ok((FitParam::parse(&k).map_err(sim_err)?, lo, hi)))
+        .map(|(k, (lo, hi))| Ok((FitParam::parse(&k).map_err(study_err)?, lo, hi)))
         .collect::<PyResult<Vec<_>>>()?;
     let settings = FitSettings {
         params,
@@ -145,7 +145,7 @@ pub fn fit<'py>(
     let report = run_interruptible(py, |stop| {
         sim_fit(&base, &trials, &settings, &|_, _, _| {}, Some(stop))
     })?
-    .map_err(sim_err)?;
+    .map_err(study_err)?;
     let dict = to_py(py, &report)?.downcast_into::<PyDict>()?;
     dict.set_item(
         "scenario",

@@ -1,11 +1,11 @@
 //! The reproduction study (``posture-cli reproduce``): a thin wrapper of
-//! `posture_sim::reproduce`, with the recordings loader and the report writer of posture-io.
+//! `posture_study::reproduce`, with the recordings loader and the report writer of posture-io.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
 
 use posture_io::atomic::{StagedDir, REPORT_DIR_ENTRIES};
-use posture_sim::reproduce::{
+use posture_study::reproduce::{
     reproduce as sim_reproduce, PaperSelection, ReproSettings, Thresholds,
 };
 use pyo3::exceptions::PyUserWarning;
@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::count;
-use crate::errors::{internal, invalid, io_err, sim_err};
+use crate::errors::{internal, invalid, io_err, study_err};
 use crate::interrupt::run_interruptible;
 
 /// The default thresholds with `values` applied (names are the fields of
@@ -108,7 +108,7 @@ pub fn reproduce<'py>(
     claims: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let settings = ReproSettings {
-        paper: PaperSelection::parse(paper).map_err(sim_err)?,
+        paper: PaperSelection::parse(paper).map_err(study_err)?,
         seeds: seeds
             .map(|s| count("seeds", s, "2 ..= 100 (an interval needs two seeds)"))
             .transpose()?,
@@ -120,7 +120,7 @@ pub fn reproduce<'py>(
         thresholds: self::thresholds(thresholds)?,
         claims: claims.unwrap_or_default(),
     };
-    settings.validate().map_err(sim_err)?;
+    settings.validate().map_err(study_err)?;
     let staged = out_dir
         .as_deref()
         .map(|d| StagedDir::create("out_dir", d, &REPORT_DIR_ENTRIES))
@@ -160,7 +160,7 @@ pub fn reproduce<'py>(
     let mut report = run_interruptible(py, |stop| {
         sim_reproduce(&settings, &subjects, &|_, _| {}, Some(stop))
     })?
-    .map_err(sim_err)?;
+    .map_err(study_err)?;
     if report.interrupted {
         // The stop flag is set only when a signal handler raised; that exception was returned
         // above. A report stopped otherwise is not written either.

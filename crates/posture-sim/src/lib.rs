@@ -17,20 +17,15 @@
 //! - [`response`]: response metrics of a run with perturbations (peaks, settling, strategy).
 //! - [`sweep`]: perturbation-magnitude sweeps over controllers (the strategy curve).
 //! - [`ensemble`]: one scenario over many seeds, or many scenarios, in parallel.
-//! - [`mod@fit`]: fitting a scenario's q, delay and noise to force-plate recordings (the AP SDF,
-//!   RMS and mean speed of the low-pass filtered COP; Nelder-Mead with common random numbers).
-//! - [`reproduce`]: the reproduction study: every claim of both papers under each condition
-//!   (body, reading of the delay), our number with its 95% interval over seeds, and a verdict
-//!   computed from the numbers against documented thresholds (`posture-io` writes the report).
 //!
 //! It depends on `posture-model` (physics), `posture-mpc` (controllers and estimators, which
 //! take matrices and covariances, never a scenario) and `posture-metrics` (posturography).
+//! The studies built on it (fitting to recordings, the reproduction study) are `posture-study`.
 
 pub mod closed_loop;
 pub mod controllers;
 pub mod ensemble;
 pub mod error;
-pub mod fit;
 pub mod floor;
 pub mod limits;
 pub mod lqg;
@@ -39,7 +34,6 @@ pub mod noise;
 pub mod overrides;
 pub mod perturbation;
 pub mod poles;
-pub mod reproduce;
 pub mod response;
 pub mod scenario;
 pub mod summary;
@@ -54,7 +48,6 @@ pub use ensemble::{
 };
 pub use ensemble::{run_ensemble_until, simulate_each, simulate_many_until, RunOutcome};
 pub use error::{Result, SimError};
-pub use fit::{fit, FitParam, FitReport, FitSettings, RecordedTrial};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};

@@ -1,5 +1,5 @@
 //! `posture-cli fit`: fit a scenario's parameters to force-plate recordings (the fit itself is
-//! `posture_sim::fit`; the readers are posture-io's), print what it found, write the fitted
+//! `posture_study::fit`; the readers are posture-io's), print what it found, write the fitted
 //! scenario as TOML and the recorded-against-fitted SDF figure.
 
 use std::fmt::Write as _;
@@ -11,10 +11,10 @@ use posture_io::forceplate::{
     read_bds, read_table, CopColumns, Delimiter, LengthUnit, RateSource, TableOptions,
 };
 use posture_io::AtomicFile;
-use posture_sim::fit::{
+use posture_sim::Scenario;
+use posture_study::fit::{
     fit, parse_params, FitParam, FitReport, FitSettings, MeanSd, RecordedTrial,
 };
-use posture_sim::Scenario;
 
 use super::analyze::{detect, Format, Units};
 use crate::args::SimulateArgs;
@@ -27,7 +27,7 @@ pub const EXAMPLES: &str = "Examples:
   posture-cli fit trial.txt --noise-input torque --params q,noise,noise_tau --bound noise_tau=1:100
   posture-cli simulate --scenario fitted.toml --seeds 20      # the fitted person
 
-The distance (documented in posture_sim::fit): the AP SDF on 31 log-spaced lags from 0.01 to
+The distance (documented in posture_study::fit): the AP SDF on 31 log-spaced lags from 0.01 to
 10 s on log-log axes, plus the AP RMS and mean speed, as squared log ratios of the simulated
 (mean over --seeds, the same seeds at every evaluation) to the recorded (mean over the trials).
 Both sides' COP is low-pass filtered at --lowpass Hz first (10 Hz: the Balance Data Set's
@@ -73,7 +73,7 @@ pub struct FitFlags {
     /// Newton tolerance of the NQR's MPC solves while the search runs (the scenario's own,
     /// 1e-12 by default, for the reported numbers: the point found is simulated once more at
     /// it). 0: the scenario's own throughout. Default 1e-3; no effect on the LQR and LQG.
-    #[arg(long, value_name = "TOL", default_value_t = posture_sim::fit::DEFAULT_SEARCH_TOLERANCE, allow_negative_numbers = true)]
+    #[arg(long, value_name = "TOL", default_value_t = posture_study::fit::DEFAULT_SEARCH_TOLERANCE, allow_negative_numbers = true)]
     pub search_tolerance: f64,
     /// Write the fitted scenario (TOML, runs with `simulate --scenario FILE`).
     #[arg(short = 'o', long = "output", value_name = "FILE.toml")]
@@ -240,11 +240,11 @@ pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial
             .iter()
             .map(|b| parse_bound(b))
             .collect::<anyhow::Result<Vec<_>>>()?,
-        seeds: a.sim.seeds.unwrap_or(posture_sim::fit::DEFAULT_FIT_SEEDS),
-        budget: f.budget.unwrap_or(posture_sim::fit::DEFAULT_BUDGET),
+        seeds: a.sim.seeds.unwrap_or(posture_study::fit::DEFAULT_FIT_SEEDS),
+        budget: f.budget.unwrap_or(posture_study::fit::DEFAULT_BUDGET),
         threads: a.sim.threads,
         lowpass_hz,
-        weights: posture_sim::fit::ObjectiveWeights {
+        weights: posture_study::fit::ObjectiveWeights {
             rms: f.rms_weight,
             speed: f.speed_weight,
         },

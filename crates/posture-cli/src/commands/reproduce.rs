@@ -1,5 +1,5 @@
 //! `posture-cli reproduce`: every claim of both papers, our number with its 95% interval, and
-//! a verdict (the study is `posture_sim::reproduce`, the recordings loader and the report
+//! a verdict (the study is `posture_study::reproduce`, the recordings loader and the report
 //! writer are posture-io's); prints a table of the claims and writes the report directory.
 
 use std::fmt::Write as _;
@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use posture_io::atomic::{StagedDir, REPORT_DIR_ENTRIES};
-use posture_sim::reproduce::{
+use posture_study::reproduce::{
     reproduce, PaperSelection, RecordedSubject, ReproReport, ReproSettings, Thresholds,
 };
 
@@ -84,7 +84,7 @@ pub struct ReproduceArgs {
     /// A verdict threshold NAME=VALUE (repeatable): magnitude_factor, exceed_ratio,
     /// stand_fraction, two_region_fraction, sdf_match_factor, strategy_growth,
     /// realdata_factor, pole_rel_tol, pole_move_tol, lead_min_s (documented in
-    /// posture_sim::reproduce::Thresholds).
+    /// posture_study::reproduce::Thresholds).
     #[arg(long = "threshold", value_name = "NAME=VALUE")]
     pub thresholds: Vec<String>,
     /// Only this claim (repeatable; an id such as li2012.fig9_fit, of the selected --paper).
@@ -281,7 +281,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
 }
 
 /// `ours [ci95_low, ci95_high]` with four significant digits, or `-`.
-fn ours(e: Option<&posture_sim::reproduce::Estimate>) -> String {
+fn ours(e: Option<&posture_study::reproduce::Estimate>) -> String {
     match e {
         None => "-".into(),
         Some(e) if e.n <= 1 => sig(e.mean),

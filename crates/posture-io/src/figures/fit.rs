@@ -1,4 +1,4 @@
-//! The figure of a fit ([`posture_sim::fit()`]): recorded against fitted stabilogram diffusion
+//! The figure of a fit ([`posture_study::fit()`]): recorded against fitted stabilogram diffusion
 //! function on log-log axes, each with its band (cf. the first paper's Fig. 9), as SVG.
 //!
 //! | file          | content |
@@ -8,7 +8,7 @@
 //! No numerics here: the curves are those of the [`FitReport`].
 
 use plotters::prelude::*;
-use posture_sim::FitReport;
+use posture_study::FitReport;
 
 use super::draw::{draw_legend, draw_mesh, pe, titled_svg, FONT, GREY_};
 use crate::error::{IoError, Result};
@@ -40,7 +40,7 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
         ));
     }
     let (x0, x1) = (lags[0], lags[lags.len() - 1]);
-    let fmt_ms = |m: &posture_sim::fit::MeanSd| format!("{:.2} ± {:.2}", m.mean, m.sd);
+    let fmt_ms = |m: &posture_study::fit::MeanSd| format!("{:.2} ± {:.2}", m.mean, m.sd);
     let caption = format!(
         "recorded (n = {}): RMS {} mm, speed {} mm/s;  fitted ({} seeds): RMS {} mm, speed {} mm/s",
         rec.rms_mm.n,

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use posture_sim::fit::RecordedTrial;
-use posture_sim::reproduce::RecordedSubject;
+use posture_study::fit::RecordedTrial;
+use posture_study::reproduce::RecordedSubject;
 
 use super::{read_bds, read_text, CopRecording, ForcePlateError, Result};
 

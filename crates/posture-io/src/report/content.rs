@@ -5,7 +5,7 @@
 
 use std::borrow::Cow;
 
-use posture_sim::reproduce::{Claim, ConditionResult, Estimate, Outcome, ReproReport, Verdict};
+use posture_study::reproduce::{Claim, ConditionResult, Estimate, Outcome, ReproReport, Verdict};
 
 use super::format as f;
 use super::{describe_threshold, papers_title, run_rows, thresholds, verdict_counts};

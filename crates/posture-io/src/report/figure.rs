@@ -1,4 +1,4 @@
-//! The report's figures ([`posture_sim::reproduce::Figure`]) as SVG, drawn with plotters in
+//! The report's figures ([`posture_study::reproduce::Figure`]) as SVG, drawn with plotters in
 //! the style of this crate's other figures ([`crate::figures`]): a bold title, a grid of
 //! panels (`columns` per row), the caption wrapped under it.
 //!
@@ -20,7 +20,7 @@ use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use posture_sim::reproduce::{Figure, Panel, Series, SeriesStyle};
+use posture_study::reproduce::{Figure, Panel, Series, SeriesStyle};
 
 use crate::error::{IoError, Result};
 use crate::figures::draw::{

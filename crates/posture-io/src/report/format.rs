@@ -1,7 +1,7 @@
 //! Numbers and text as the report writes them: four significant digits, "—" for what is
 //! missing or not a number, and the escaping of HTML (well-formed XML) and Markdown.
 
-use posture_sim::reproduce::{DelayReading, Estimate, Outcome, Verdict};
+use posture_study::reproduce::{DelayReading, Estimate, Outcome, Verdict};
 use serde_json::Value;
 
 /// Significant digits of every number in the report (the intervals' own precision: a 95%

@@ -6,7 +6,7 @@
 //! Python's `xml.etree` accepts it as it is). Character references are numeric (`&#160;`),
 //! never HTML's named entities, which XML does not know.
 
-use posture_sim::reproduce::{Estimate, ReproReport, Verdict};
+use posture_study::reproduce::{Estimate, ReproReport, Verdict};
 
 use super::content::{self, Cell, Heading, Para, Renderer, Table, Top, INTERRUPTED, LEAD};
 use super::format::{self as f, html as esc};

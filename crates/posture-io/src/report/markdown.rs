@@ -1,7 +1,7 @@
 //! `report.md`: the page's content in Markdown (GitHub's dialect: pipe tables, `<details>`),
 //! every text escaped so that it reads as text, the figures as images `figures/NAME.svg`.
 
-use posture_sim::reproduce::{Estimate, ReproReport, Verdict};
+use posture_study::reproduce::{Estimate, ReproReport, Verdict};
 
 use super::content::{self, Cell, Heading, Para, Renderer, Table, Top, INTERRUPTED, LEAD};
 use super::format::{self as f, md, md_code};

@@ -1,5 +1,5 @@
 //! The reproduction report (`posture-cli reproduce`, `posture.reproduce`): a
-//! [`ReproReport`] of `posture_sim::reproduce` written as files a reviewer reads.
+//! [`ReproReport`] of `posture_study::reproduce` written as files a reviewer reads.
 //!
 //! [`write_report`] writes, into one directory:
 //!
@@ -28,7 +28,7 @@ mod markdown;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use posture_sim::reproduce::{PaperSelection, ReproReport, Verdict};
+use posture_study::reproduce::{PaperSelection, ReproReport, Verdict};
 
 use crate::atomic::{check_output_dir, check_output_file, AtomicFile};
 use crate::error::{IoError, Result};
@@ -260,7 +260,7 @@ fn thresholds(report: &ReproReport) -> Vec<(String, String)> {
 }
 
 /// A threshold's meaning in a few words (the full documentation is
-/// `posture_sim::reproduce::Thresholds`); empty for one not known here.
+/// `posture_study::reproduce::Thresholds`); empty for one not known here.
 fn describe_threshold(name: &str) -> &'static str {
     match name {
         "magnitude_factor" => "a tabulated magnitude holds when ours lies within this factor of the paper's",

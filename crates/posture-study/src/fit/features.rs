@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use super::search::run_seeds;
 use super::{RecordedTrial, SDF_GRID_MAX_S, SDF_GRID_MIN_S, SDF_GRID_POINTS};
-use crate::closed_loop::RunSummary;
-use crate::error::{Result, SimError};
-use crate::scenario::Scenario;
+use crate::error::{Result, StudyError};
+use posture_sim::closed_loop::RunSummary;
+use posture_sim::scenario::Scenario;
 
 /// Weights of the RMS and speed terms of the distance (the SDF term has weight 1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -88,7 +88,7 @@ pub fn sway_features(cop_m: &[f64], rate_hz: f64, lowpass_hz: Option<f64>) -> Re
     let dt = 1.0 / rate_hz;
     let record_s = (x.len().saturating_sub(1)) as f64 * dt;
     if record_s <= SDF_GRID_MAX_S {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "recording",
             format!("{record_s} s"),
             format!("longer than the SDF comparison's longest lag, {SDF_GRID_MAX_S} s"),
@@ -252,21 +252,21 @@ pub(super) fn mean_joint_sds<'r>(
 /// scenario beside recordings. Runs that fall are excluded from the statistics and counted.
 ///
 /// # Errors
-/// As [`crate::run`]; an error if every seed falls.
+/// As [`posture_sim::run`]; an error if every seed falls.
 pub fn scenario_features(
     scenario: &Scenario,
     seeds: usize,
     threads: usize,
     lowpass_hz: Option<f64>,
 ) -> Result<(FeatureStats, JointSds, usize)> {
-    crate::limits::check_seeds("seeds", seeds as u64)?;
-    crate::limits::check_threads("threads", threads as u64)?;
+    posture_sim::limits::check_seeds("seeds", seeds as u64)?;
+    posture_sim::limits::check_threads("threads", threads as u64)?;
     scenario.validate()?;
-    let runs = run_seeds(&crate::thread_pool(threads)?, scenario, seeds, None)?;
+    let runs = run_seeds(&posture_sim::thread_pool(threads)?, scenario, seeds, None)?;
     let standing: Vec<_> = runs.iter().filter(|(r, _)| !r.fell).collect();
     let falls = runs.len() - standing.len();
     if standing.is_empty() {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "scenario",
             format!("{seeds} seeds"),
             "at least one seed that stands",
@@ -291,7 +291,7 @@ pub fn recorded_features(
     lowpass_hz: Option<f64>,
 ) -> Result<FeatureStats> {
     if trials.is_empty() {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "recordings",
             "none",
             "at least one recorded trial",
@@ -301,11 +301,13 @@ pub fn recorded_features(
         .iter()
         .map(|t| {
             sway_features(&t.ap_m, t.rate_hz, lowpass_hz).map_err(|e| match e {
-                SimError::InvalidParameter { name, value, valid } => SimError::InvalidParameter {
-                    name: format!("{name} of {}", t.name),
-                    value,
-                    valid,
-                },
+                StudyError::InvalidParameter { name, value, valid } => {
+                    StudyError::InvalidParameter {
+                        name: format!("{name} of {}", t.name),
+                        value,
+                        valid,
+                    }
+                }
                 e => e,
             })
         })

@@ -4,11 +4,11 @@ use serde_json::json;
 
 use super::*;
 use crate::error::Result;
-use crate::floor::predictability_floor;
 use crate::reproduce::figure::{Figure, Panel, RefLine, Series, SeriesStyle};
 use crate::reproduce::stats::Estimate;
 use crate::reproduce::verdict::Check;
 use crate::reproduce::{Claim, ConditionResult, Context, Runs};
+use posture_sim::floor::predictability_floor;
 
 pub(super) fn stands(
     ctx: &Context<'_>,

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError};
-use crate::scenario::Scenario;
+use crate::error::{Result, StudyError};
+use posture_sim::scenario::Scenario;
 
 /// A scenario parameter the fit can adjust.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -63,7 +63,7 @@ impl FitParam {
             .into_iter()
             .find(|p| p.name() == name.trim())
             .ok_or_else(|| {
-                SimError::invalid(
+                StudyError::invalid(
                     "params",
                     name,
                     format!(
@@ -132,7 +132,7 @@ pub fn parse_params(list: &str) -> Result<Vec<FitParam>> {
     for name in list.split(',').filter(|n| !n.trim().is_empty()) {
         let p = FitParam::parse(name)?;
         if out.contains(&p) {
-            return Err(SimError::invalid(
+            return Err(StudyError::invalid(
                 "params",
                 list,
                 format!("each parameter at most once ({} is repeated)", p.name()),
@@ -141,7 +141,7 @@ pub fn parse_params(list: &str) -> Result<Vec<FitParam>> {
         out.push(p);
     }
     if out.is_empty() {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "params",
             list,
             "at least one of q, delay, noise, noise_tau, sensor_noise, activation_tau",

@@ -17,7 +17,7 @@ use super::verdict::Check;
 use super::{Claim, ConditionResult, Context, DelayReading, Pending, RunId, Runs, Study};
 use crate::error::Result;
 use crate::fit::{self, FitParam, FitSettings, RecordedTrial, SwayFeatures};
-use crate::scenario::Scenario;
+use posture_sim::scenario::Scenario;
 
 /// One feature of a series (absent where it does not exist).
 type Feature = dyn Fn(&SwayFeatures) -> Option<f64>;
@@ -404,7 +404,7 @@ pub(crate) fn fig9_fit(
         ..FitSettings::default()
     };
     let report = fit::fit(&base, &subject.trials, &settings, &|_, _, _| {}, ctx.stop)?;
-    let pool = crate::thread_pool(ctx.settings.threads)?;
+    let pool = posture_sim::thread_pool(ctx.settings.threads)?;
     let fitted = fit::run_seeds(&pool, &report.scenario, ctx.seeds, ctx.stop)?;
     ctx.count_runs((report.evaluations + 1) * ctx.seeds);
     let fitted_cops: Vec<&Vec<f64>> = fitted

@@ -80,7 +80,7 @@ pub(super) fn open_loop_poles(ctx: &Context<'_>) -> Result<(Claim, Vec<Figure>)>
     let mut worst_all = 0.0_f64;
     let mut unstable_by_body = Vec::new();
     for cond in &conds {
-        let d = crate::lqg::design(&cond.scenario()?)?;
+        let d = posture_sim::lqg::design(&cond.scenario()?)?;
         let ours = assembled_poles(&d);
         let mut checks = Vec::new();
         let mut worst = 0.0_f64;
@@ -286,7 +286,7 @@ pub(super) fn only_pendulum_poles_move(ctx: &Context<'_>) -> Result<(Claim, Vec<
     let mut delay_shift_all = 0.0_f64;
     let mut act_moved: [(usize, usize); 2] = [(usize::MAX, 0); 2];
     for cond in &conds {
-        let d = crate::lqg::design(&cond.scenario()?)?;
+        let d = posture_sim::lqg::design(&cond.scenario()?)?;
         let b = d.time_unit_s;
         let mut checks = Vec::new();
         let mut worst = 0.0_f64;

@@ -26,7 +26,7 @@
 //! - `mihelj2003.ankle_then_hip_strategy` (Discussion; Conclusions): the controller chooses
 //!   "the ankle strategy for smaller disturbances" and switches "to the hip strategy for
 //!   larger disturbances". Ours: noise-free ankle-torque pulses of growing size, the
-//!   hip/ankle peak ratio of each run ([`crate::response`]).
+//!   hip/ankle peak ratio of each run ([`posture_sim::response`]).
 //!
 //! # Conditions and the reading of the delay
 //!
@@ -35,7 +35,7 @@
 //! [`DelayReading::Loop`] reading with the whole delay on the motor side: sensory 0, motor
 //! 0.1 s (the `mihelj2003` scenario). The [`DelayReading::EachWay`] reading is this
 //! project's `--delay 0.1`: 0.1 s sensory plus 0.1 s motor, a 0.2 s loop. The LQG's design
-//! model has the Padé block of the whole loop delay ([`crate::lqg`]), so the poles depend on
+//! model has the Padé block of the whole loop delay ([`posture_sim::lqg`]), so the poles depend on
 //! the loop delay only: the loop split evenly (50 ms sensory + 50 ms motor, the framework's
 //! [`DelayReading::split`]) has the same poles as the paper's 0 + 100 ms and is a separate
 //! condition only of the lead claim, whose lag follows the motor part. Each claim runs on the
@@ -55,7 +55,7 @@ use posture_model::Body;
 use super::verdict::Check;
 use super::{ConditionResult, Context, DelayReading, Estimate, Pending, Runs, Study};
 use crate::error::Result;
-use crate::scenario::{Delays, Scenario};
+use posture_sim::scenario::{Delays, Scenario};
 
 const PAPER: &str = "mihelj2003";
 
@@ -100,7 +100,7 @@ pub const STRATEGY_PULSE_S: f64 = 0.2;
 
 /// Length of a strategy run, s (or the study's run length when shorter): the peaks of the
 /// response to a 0.2 s pulse come within 1.2 s of its start and the noise-free responses of
-/// the LQG, LQR and NQR settle (2% band, [`crate::response`]) within 3 s of it, at 1 and at
+/// the LQG, LQR and NQR settle (2% band, [`posture_sim::response`]) within 3 s of it, at 1 and at
 /// 30 N m on both bodies.
 pub const STRATEGY_RUN_S: f64 = 10.0;
 
@@ -180,7 +180,7 @@ impl Cond {
 
     /// The `mihelj2003` scenario with this body, delays and Padé order.
     fn scenario(&self) -> Result<Scenario> {
-        let mut s = crate::lqg::mihelj2003();
+        let mut s = posture_sim::lqg::mihelj2003();
         s.body = Body::preset(self.body)?;
         s.delays = self.delays();
         s.controller.pade_order = self.pade_order;
@@ -273,8 +273,8 @@ mod tests {
     /// The even split of the loop has the paper's design (the LQG models the loop delay).
     #[test]
     fn split_and_command_path_share_the_design() {
-        let a = crate::lqg::design(&Cond::paper("mihelj2003").scenario().unwrap()).unwrap();
-        let b = crate::lqg::design(&Cond::split("mihelj2003").scenario().unwrap()).unwrap();
+        let a = posture_sim::lqg::design(&Cond::paper("mihelj2003").scenario().unwrap()).unwrap();
+        let b = posture_sim::lqg::design(&Cond::split("mihelj2003").scenario().unwrap()).unwrap();
         assert_eq!(a.gain, b.gain);
         assert_eq!(Cond::split("winter").delays().sensory_s, 0.05);
     }

@@ -31,10 +31,10 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run, NullRecorder, RunSummary};
-use crate::error::{Result, SimError};
+use crate::error::{Result, StudyError};
 use crate::fit::RecordedTrial;
-use crate::scenario::Scenario;
+use posture_sim::closed_loop::{run, NullRecorder, RunSummary};
+use posture_sim::scenario::Scenario;
 
 pub use figure::{Figure, Panel, RefLine, Series, SeriesStyle};
 pub use stats::Estimate;
@@ -60,7 +60,7 @@ impl PaperSelection {
             "li2012" => Ok(Self::Li2012),
             "mihelj2003" => Ok(Self::Mihelj2003),
             "all" => Ok(Self::All),
-            other => Err(SimError::invalid(
+            other => Err(StudyError::invalid(
                 "paper",
                 other,
                 "one of li2012, mihelj2003, all",
@@ -226,7 +226,7 @@ impl ReproSettings {
     pub fn validate(&self) -> Result<()> {
         for c in &self.claims {
             if !CLAIM_IDS.contains(&c.as_str()) {
-                return Err(SimError::invalid(
+                return Err(StudyError::invalid(
                     "claims",
                     c,
                     format!("claim ids among {}", CLAIM_IDS.join(", ")),
@@ -235,16 +235,16 @@ impl ReproSettings {
         }
         let s = self.seeds();
         if !(2..=MAX_SEEDS).contains(&s) {
-            return Err(SimError::invalid(
+            return Err(StudyError::invalid(
                 "seeds",
                 s,
                 format!("2 ..= {MAX_SEEDS} (an interval needs two seeds)"),
             ));
         }
-        crate::limits::check_threads("threads", self.threads as u64)?;
+        posture_sim::limits::check_threads("threads", self.threads as u64)?;
         let b = self.fit_budget();
         if !(1..=crate::fit::MAX_BUDGET).contains(&b) {
-            return Err(SimError::invalid(
+            return Err(StudyError::invalid(
                 "fit_budget",
                 b,
                 format!("1 ..= {}", crate::fit::MAX_BUDGET),
@@ -259,7 +259,7 @@ impl ReproSettings {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(SimError::invalid(name, v, "a finite number > 0"));
+                return Err(StudyError::invalid(name, v, "a finite number > 0"));
             }
         }
         let factors = [
@@ -270,7 +270,7 @@ impl ReproSettings {
         ];
         for (name, v) in factors {
             if !(v.is_finite() && v > 1.0) {
-                return Err(SimError::invalid(name, v, "a finite factor > 1"));
+                return Err(StudyError::invalid(name, v, "a finite factor > 1"));
             }
         }
         let fractions = [
@@ -279,7 +279,7 @@ impl ReproSettings {
         ];
         for (name, v) in fractions {
             if !(v.is_finite() && (0.0..1.0).contains(&v)) {
-                return Err(SimError::invalid(name, v, "a fraction in [0, 1)"));
+                return Err(StudyError::invalid(name, v, "a fraction in [0, 1)"));
             }
         }
         Ok(())
@@ -758,7 +758,7 @@ fn run_all(
     tick: &(dyn Fn() + Sync),
     stop: Option<&AtomicBool>,
 ) -> Result<Runs> {
-    let pool = crate::thread_pool(threads)?;
+    let pool = posture_sim::thread_pool(threads)?;
     let results = pool.install(|| {
         study
             .scenarios

@@ -1,6 +1,6 @@
 //! The first paper's reproduction claims (quick study, no recordings).
 
-use posture_sim::reproduce::{
+use posture_study::reproduce::{
     reproduce, PaperSelection, ReproReport, ReproSettings, Verdict, CLAIM_IDS,
 };
 

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{FeatureStats, JointSds, ObjectiveTerms};
-use crate::scenario::Scenario;
+use posture_sim::scenario::Scenario;
 
 /// A fitted parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

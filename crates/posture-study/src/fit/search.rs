@@ -13,9 +13,9 @@ use super::{
     objective, sway_features, FeatureStats, FitParam, FitProgress, FitSettings, JointSds,
     ObjectiveTerms, FALL_PENALTY,
 };
-use crate::closed_loop::{run, Recorder, RunSummary, StepRecord};
-use crate::error::{Result, SimError};
-use crate::scenario::{ControllerKind, Scenario};
+use crate::error::{Result, StudyError};
+use posture_sim::closed_loop::{run, Recorder, RunSummary, StepRecord};
+use posture_sim::scenario::{ControllerKind, Scenario};
 
 /// One evaluation's outcome.
 #[derive(Clone)]
@@ -80,7 +80,7 @@ pub(super) struct SearchState {
     pub(super) evaluations: usize,
     pub(super) cache: HashMap<Vec<u64>, Evaluation>,
     pub(super) best: Option<(Vec<f64>, Evaluation)>,
-    pub(super) first_error: Option<SimError>,
+    pub(super) first_error: Option<StudyError>,
     pub(super) out_of_budget: bool,
     pub(super) interrupted: bool,
 }

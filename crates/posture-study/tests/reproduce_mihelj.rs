@@ -7,7 +7,7 @@
 
 use std::sync::OnceLock;
 
-use posture_sim::reproduce::{
+use posture_study::reproduce::{
     reproduce, verdict::verdict_of, Claim, Outcome, PaperSelection, ReproReport, ReproSettings,
     Thresholds, Verdict,
 };

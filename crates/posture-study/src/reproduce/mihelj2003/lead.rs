@@ -4,12 +4,12 @@ use super::*;
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::closed_loop::{run, Recorder, StepRecord};
 use crate::error::Result;
 use crate::reproduce::{
     Check, Claim, Context, Estimate, Figure, Panel, RefLine, Series, SeriesStyle,
 };
-use crate::scenario::Scenario;
+use posture_sim::closed_loop::{run, Recorder, StepRecord};
+use posture_sim::scenario::Scenario;
 
 /// Keeps the ankle command and the ankle torque acting on the body.
 #[derive(Default)]
@@ -43,7 +43,7 @@ fn lead_runs(ctx: &Context<'_>, cond: &Cond) -> Result<Vec<LeadRun>> {
     base.timing.duration_s = ctx.duration_s;
     let dt = base.timing.dt_s;
     let max_lag = (MAX_LEAD_LAG_S / dt).round() as usize;
-    let pool = crate::thread_pool(ctx.settings.threads)?;
+    let pool = posture_sim::thread_pool(ctx.settings.threads)?;
     ctx.count_runs(ctx.seeds);
     pool.install(|| {
         (0..ctx.seeds as u64)
@@ -102,7 +102,7 @@ pub(super) fn command_leads_torque(ctx: &Context<'_>) -> Result<(Claim, Vec<Figu
         Cond::each_way("winter"),
         Cond::each_way("winter").with_pade(6),
     ];
-    let dt = crate::lqg::mihelj2003().timing.dt_s;
+    let dt = posture_sim::lqg::mihelj2003().timing.dt_s;
     let mut conditions = Vec::new();
     let mut lag_series = Vec::new();
     let mut curve_series = Vec::new();

@@ -28,9 +28,9 @@ use super::realdata;
 use super::verdict::{Check, Outcome};
 use super::{ConditionResult, Context, DelayReading, Estimate, Pending, RunId, RunResult, Study};
 use crate::error::Result;
-use crate::floor::predictability_floor;
-use crate::perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
-use crate::scenario::{BaseOfSupport, ControllerKind, PlantKind, Scenario};
+use posture_sim::floor::predictability_floor;
+use posture_sim::perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
+use posture_sim::scenario::{BaseOfSupport, ControllerKind, PlantKind, Scenario};
 
 /// The paper's record length (Table II: 6000 steps of 0.01 s); the tables' `(1/N) ||phi||_2`
 /// and energy are given for it.

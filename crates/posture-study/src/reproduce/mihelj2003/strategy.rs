@@ -4,13 +4,13 @@ use super::*;
 use serde_json::json;
 
 use crate::error::Result;
-use crate::perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 use crate::reproduce::verdict::switch_check;
 use crate::reproduce::{
     Check, Claim, ConditionResult, Context, DelayReading, Estimate, Figure, Panel, RefLine, RunId,
     Runs, Series, Study,
 };
-use crate::scenario::ControllerKind;
+use posture_sim::perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
+use posture_sim::scenario::ControllerKind;
 
 /// One condition of the strategy claim: a body and a controller, with its runs by magnitude.
 pub(super) struct StrategyCond {
@@ -21,7 +21,7 @@ pub(super) struct StrategyCond {
 
 impl StrategyCond {
     fn name(&self) -> String {
-        crate::sweep::controller_name(self.controller)
+        posture_sim::sweep::controller_name(self.controller)
     }
 
     fn label(&self) -> String {

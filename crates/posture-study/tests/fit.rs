@@ -2,11 +2,11 @@
 //! zero distance between identical statistics, the recovery of parameters from "recordings"
 //! that are themselves simulated, determinism, and errors that name the parameter.
 
-use posture_sim::fit::{
+use posture_sim::{ControllerKind, NoiseInput, Scenario};
+use posture_study::fit::{
     fit, objective, parse_params, recorded_features, sdf_grid_s, sway_features, FitParam,
     FitSettings, ObjectiveWeights, RecordedTrial, SDF_GRID_POINTS,
 };
-use posture_sim::{ControllerKind, NoiseInput, Scenario};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -316,7 +316,7 @@ fn an_nqr_fit_searches_at_its_loose_tolerance_and_reports_the_scenarios_own() {
     };
     assert_eq!(
         settings.search_tolerance,
-        Some(posture_sim::fit::DEFAULT_SEARCH_TOLERANCE)
+        Some(posture_study::fit::DEFAULT_SEARCH_TOLERANCE)
     );
     let own = start.controller.nqr.newton.tolerance;
     assert!(own < 1e-3);
@@ -326,7 +326,7 @@ fn an_nqr_fit_searches_at_its_loose_tolerance_and_reports_the_scenarios_own() {
     assert_eq!(r.scenario.controller.nqr, start.controller.nqr);
     // ... and what is reported is exactly what that scenario gives (not the search's run).
     let (stats, joints, falls) =
-        posture_sim::fit::scenario_features(&r.scenario, 2, 0, settings.lowpass_hz).unwrap();
+        posture_study::fit::scenario_features(&r.scenario, 2, 0, settings.lowpass_hz).unwrap();
     assert_eq!(falls, 0);
     assert_eq!(r.fitted, stats);
     assert_eq!(r.fitted_joints, joints);

@@ -67,8 +67,8 @@ use argmin::core::Executor;
 use argmin::solver::neldermead::NelderMead;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError};
-use crate::scenario::{NoiseInput, Scenario};
+use crate::error::{Result, StudyError};
+use posture_sim::scenario::{NoiseInput, Scenario};
 use search::{EndSearch, Problem, Search, SearchState};
 
 pub(crate) use features::sdf_at;
@@ -182,39 +182,39 @@ pub type FitProgress<'a> = &'a (dyn Fn(usize, usize, f64) + Sync);
 
 fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTrial]) -> Result<()> {
     if trials.is_empty() {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "recordings",
             "none",
             "at least one recorded trial",
         ));
     }
-    crate::limits::check_seeds("seeds", settings.seeds as u64)?;
-    crate::limits::check_threads("threads", settings.threads as u64)?;
+    posture_sim::limits::check_seeds("seeds", settings.seeds as u64)?;
+    posture_sim::limits::check_threads("threads", settings.threads as u64)?;
     if !(1..=MAX_BUDGET).contains(&settings.budget) {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "budget",
             settings.budget,
             format!("a whole number of evaluations in [1, {MAX_BUDGET}]"),
         ));
     }
     if settings.params.is_empty() {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "params",
             "none",
             "at least one parameter",
         ));
     }
     if settings.params.contains(&FitParam::NoiseTau) && base.noise.input != NoiseInput::Torque {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "params",
             "noise_tau",
             "noise_tau only with torque noise (--noise-input torque): state noise is white",
         ));
     }
-    let has_muscle =
-        base.controller.activation || base.controller.kind == crate::scenario::ControllerKind::Lqg;
+    let has_muscle = base.controller.activation
+        || base.controller.kind == posture_sim::scenario::ControllerKind::Lqg;
     if settings.params.contains(&FitParam::ActivationTau) && !has_muscle {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "params",
             "activation_tau",
             "activation_tau only with muscle activation (--activation on, or the lqg): the \
@@ -226,12 +226,12 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
         ("speed weight", settings.weights.speed),
     ] {
         if !(w.1.is_finite() && w.1 >= 0.0) {
-            return Err(SimError::invalid(w.0, w.1, "a finite number >= 0"));
+            return Err(StudyError::invalid(w.0, w.1, "a finite number >= 0"));
         }
     }
     if let Some(t) = settings.search_tolerance {
         if !(t > 0.0 && t <= MAX_SEARCH_TOLERANCE) {
-            return Err(SimError::invalid(
+            return Err(StudyError::invalid(
                 "search tolerance",
                 t,
                 format!("a Newton tolerance in (0, {MAX_SEARCH_TOLERANCE}], or none for the scenario's own"),
@@ -241,7 +241,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
     let rate = 1.0 / base.timing.dt_s;
     for t in trials {
         if (t.rate_hz - rate).abs() > 1e-6 * rate {
-            return Err(SimError::invalid(
+            return Err(StudyError::invalid(
                 "recording rate",
                 format!("{} Hz ({})", t.rate_hz, t.name),
                 format!("the simulation's rate 1/dt = {rate} Hz (set the scenario's dt to 1/rate)"),
@@ -251,7 +251,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
     for &(p, lo, hi) in &settings.bounds {
         let ok = lo.is_finite() && hi.is_finite() && lo < hi && (!p.log_scale() || lo > 0.0);
         if !ok {
-            return Err(SimError::invalid(
+            return Err(StudyError::invalid(
                 format!("bounds of {}", p.name()),
                 format!("{lo}:{hi}"),
                 "finite LO < HI (LO > 0 for a log-scale parameter)",
@@ -269,7 +269,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
 /// search after the evaluation in progress, and the report then says `interrupted`.
 ///
 /// # Errors
-/// Bad settings or recordings ([`SimError::InvalidParameter`] naming them); a simulation or a
+/// Bad settings or recordings ([`StudyError::InvalidParameter`] naming them); a simulation or a
 /// metric that fails; a search that finds no parameter set at which every seed stands within
 /// its budget (the error says so, with the best fall fraction).
 pub fn fit(
@@ -296,7 +296,7 @@ pub fn fit(
                 .map_or_else(|| p.default_bounds(base.timing.dt_s), |b| (b.1, b.2))
         })
         .collect();
-    let pool = crate::thread_pool(settings.threads)?;
+    let pool = posture_sim::thread_pool(settings.threads)?;
     let search = Search {
         base: &base,
         params: &params,
@@ -327,7 +327,7 @@ pub fn fit(
     }
     let solver = NelderMead::new(simplex.clone())
         .with_sd_tolerance(SD_TOLERANCE)
-        .map_err(|e| SimError::invalid("fit", "settings", e.to_string()))?;
+        .map_err(|e| StudyError::invalid("fit", "settings", e.to_string()))?;
     let start_cost = search.evaluate(&start).ok().map(|e| e.cost);
     // Evaluate the initial simplex here: argmin's Nelder-Mead unwraps the costs of its
     // initial simplex, so none of them may be an error there (a spent budget, a failed run or
@@ -355,18 +355,18 @@ pub fn fit(
         match outcome {
             Ok(_) => "converged",
             Err(e) if e.downcast_ref::<EndSearch>().is_some() => "budget",
-            Err(e) => return Err(SimError::invalid("fit", "search", e.to_string())),
+            Err(e) => return Err(StudyError::invalid("fit", "search", e.to_string())),
         }
     };
     let Some((best_values, best)) = state.best else {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "fit",
             "interrupted",
             "at least one completed evaluation",
         ));
     };
     if best.stats.is_none() {
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "fit",
             format!(
                 "every one of {} parameter sets tried makes a seed fall",
@@ -389,7 +389,7 @@ pub fn fit(
         (reported.stats, reported.terms, reported.joints)
     else {
         // Only reachable after the re-simulation (the best point of the search stands).
-        return Err(SimError::invalid(
+        return Err(StudyError::invalid(
             "search tolerance",
             search_tolerance.unwrap_or(f64::NAN),
             format!(

@@ -1,0 +1,26 @@
+//! # posture-study
+//!
+//! The studies of the posture toolkit, built on the simulation of `posture-sim`
+//! (ARCHITECTURE.md sections 1 and 9):
+//!
+//! - [`mod@fit`]: fitting a scenario's q, delay and noise to force-plate recordings (the AP SDF,
+//!   RMS and mean speed of the low-pass filtered COP; Nelder-Mead with common random numbers).
+//! - [`mod@reproduce`]: the reproduction study: every claim of both papers under each condition
+//!   (body, reading of the delay), our number with its 95% interval over seeds, and a verdict
+//!   computed from the numbers against documented thresholds (`posture-io` writes the report).
+//!
+//! It depends on `posture-sim` (scenarios, the closed loop, ensembles), `posture-model`
+//! (bodies) and `posture-metrics` (posturography); `posture-io` reads the recordings and
+//! writes the report and figures from this crate's types. Errors are one [`StudyError`] enum
+//! whose [`StudyError::is_bad_input`] tells bad input from failures, wrapping the errors of
+//! the simulation and of the metrics unchanged.
+
+pub mod error;
+pub mod fit;
+pub mod reproduce;
+
+pub use error::{Result, StudyError};
+pub use fit::{fit, FitParam, FitReport, FitSettings, RecordedTrial};
+pub use reproduce::{
+    reproduce, PaperSelection, RecordedSubject, ReproReport, ReproSettings, Thresholds,
+};
