@@ -13,8 +13,8 @@
 mod args;
 mod body_arg;
 mod commands;
-mod output;
-mod outputs;
+mod console;
+mod output_paths;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -87,7 +87,7 @@ const EXIT_BROKEN_PIPE: u8 = 141;
 /// Whether `err` is standard output closed by its reader (`EPIPE`).
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
     err.chain().any(|c| {
-        c.downcast_ref::<output::StdoutError>()
+        c.downcast_ref::<console::StdoutError>()
             .is_some_and(|e| e.0.kind() == std::io::ErrorKind::BrokenPipe)
     })
 }

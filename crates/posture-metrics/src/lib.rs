@@ -39,16 +39,16 @@
 //! - [`filter`]: the zero-phase Butterworth low-pass that data sets apply before publishing a COP.
 //! - [`psd`]: Welch's PSD as `scipy.signal.welch` computes it, and the mean frequency.
 //! - [`sdf`]: the stabilogram diffusion function.
-//! - [`fit`]: its two-region fit and the project's one SDF lag policy.
+//! - [`sdf_fit`]: its two-region fit and the project's one SDF lag policy.
 //! - [`xcorr`]: normalized cross-correlation and the lag of its peak.
 
 pub mod cop;
 pub mod error;
 pub mod filter;
-pub mod fit;
 pub mod planar;
 pub mod psd;
 pub mod sdf;
+pub mod sdf_fit;
 pub mod sway;
 pub mod xcorr;
 
@@ -57,16 +57,16 @@ pub use cop::{
 };
 pub use error::{MetricsError, Result, MAX_SAMPLE_MAGNITUDE};
 pub use filter::{lowpass_zero_phase, BDS_LOWPASS_HZ, FILTFILT_PAD, MIN_NORMALIZED_CUTOFF};
-pub use fit::{
-    fit_sdf, fit_sdf_default, fit_sdf_regions, FittedLine, SdfFit, SdfFitOptions, SdfRegions,
-    CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,
-};
 pub use planar::{
     f_quantile_2, planar_cop_metrics, prediction_ellipse, prediction_ellipse_area_cm2,
     resultant_mean_frequency_hz, resultant_mean_speed_cm_s, PlanarCopMetrics, PredictionEllipse,
 };
 pub use psd::{welch, Psd, WelchOptions};
 pub use sdf::{max_lag_for_record, stabilogram_diffusion, SdfCurve, DEFAULT_SDF_MAX_LAG_S};
+pub use sdf_fit::{
+    fit_sdf, fit_sdf_default, fit_sdf_regions, FittedLine, SdfFit, SdfFitOptions, SdfRegions,
+    CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,
+};
 pub use sway::{joint_energy_j, joint_metrics, sd_deg, JointMetrics};
 pub use xcorr::{cross_correlation, cross_correlation_peak, CrossCorrelationPeak};
 

@@ -178,7 +178,7 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
     }
     if !outputs.is_empty() {
         let inputs: Vec<(&str, PathBuf)> = a.files.iter().map(|f| ("FILE", f.clone())).collect();
-        crate::outputs::distinct(&inputs, &outputs)?;
+        crate::output_paths::distinct(&inputs, &outputs)?;
     }
     let formats: Vec<Format> = a
         .files

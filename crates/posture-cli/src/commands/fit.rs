@@ -263,13 +263,13 @@ pub fn run(a: &FitArgs) -> anyhow::Result<()> {
         if let Some(s) = &a.sim.scenario {
             inputs.push(("--scenario", s.clone()));
         }
-        crate::outputs::distinct(&inputs, &[("--output", out.clone())])?;
+        crate::output_paths::distinct(&inputs, &[("--output", out.clone())])?;
     }
     if let Some(d) = &a.sim.plot {
         posture_io::check_output_dir("--plot", d)?;
     }
     let stop = super::simulate::install_stop_handler()?;
-    let bar = crate::output::progress_bar(
+    let bar = crate::console::progress_bar(
         settings.budget,
         "{bar:40} {pos}/{len} evaluations (at most)  best {msg}  {elapsed_precise}",
     );

@@ -6,7 +6,7 @@ use posture_model::{LinearModel, Units};
 use serde_json::json;
 
 use crate::args::LinearizeArgs;
-use crate::output::{matrix_text, rows};
+use crate::console::{matrix_text, rows};
 
 /// Run the subcommand.
 pub fn run(args: &LinearizeArgs) -> anyhow::Result<()> {
@@ -57,7 +57,7 @@ pub fn run(args: &LinearizeArgs) -> anyhow::Result<()> {
 
     let mut s = String::new();
     let f = &body.foot;
-    let _ = writeln!(s, "Body `{}` (SI)", crate::output::printable(&body.name));
+    let _ = writeln!(s, "Body `{}` (SI)", crate::console::printable(&body.name));
     let _ = writeln!(
         s,
         "  height L = {:.4} m, total mass M = {:.3} kg, g = {} m/s^2",

@@ -237,7 +237,7 @@ pub fn run(a: &PerturbArgs) -> anyhow::Result<()> {
         posture_io::check_output_dir("--plot", d)?;
     }
     let total = spec.controllers.len() * spec.magnitudes.len() * spec.seeds;
-    let bar = crate::output::progress_bar(
+    let bar = crate::console::progress_bar(
         total,
         "{bar:40} {pos}/{len} runs (at most; a fall ends a controller's sweep)  {elapsed_precise}",
     );

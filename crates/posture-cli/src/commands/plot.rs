@@ -8,7 +8,7 @@ pub fn run(args: &crate::args::PlotArgs) -> anyhow::Result<()> {
         .iter()
         .map(|f| ("--output", args.output.join(f)))
         .collect();
-    crate::outputs::distinct(&[("FILE.mcap", args.input.clone())], &outputs)?;
+    crate::output_paths::distinct(&[("FILE.mcap", args.input.clone())], &outputs)?;
     let run = posture_io::read_run(&args.input).map_err(|e| e.named("FILE.mcap"))?;
     for p in posture_io::write_figures("--output", &args.output, &run)? {
         crate::outln!("wrote {}", p.display());

@@ -178,7 +178,7 @@ fn recordings(dir: &Path) -> anyhow::Result<(Vec<RecordedSubject>, Option<String
             &mut std::io::stderr(),
             format!(
                 "warning: {} does not exist: running without recordings (the claims set against them are not testable); give --recordings DIR\n",
-                crate::output::printable(&dir.display().to_string())
+                crate::console::printable(&dir.display().to_string())
             )
             .as_bytes(),
         );
@@ -217,7 +217,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
     } else {
         (Vec::new(), None)
     };
-    let bar = crate::output::progress_bar(
+    let bar = crate::console::progress_bar(
         0,
         "{bar:40} {pos}/{len} runs and claims  {elapsed_precise} (eta {eta})",
     );
@@ -335,7 +335,7 @@ fn table(r: &ReproReport, written: &[PathBuf], wall_s: f64) -> String {
             let _ = writeln!(
                 s,
                 "{:<w$}  {:<14}  {}",
-                crate::output::printable(&c.id),
+                crate::console::printable(&c.id),
                 c.verdict.name(),
                 ours(c.ours.as_ref())
             );

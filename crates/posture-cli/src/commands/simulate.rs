@@ -113,7 +113,7 @@ fn check_outputs(a: &SimulateArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    crate::outputs::check_simulate_outputs(a)?;
+    crate::output_paths::check_simulate_outputs(a)?;
     Ok(())
 }
 
@@ -213,7 +213,7 @@ pub fn run_json(s: &RunSummary, scenario: Option<&Scenario>) -> serde_json::Valu
 }
 
 fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Result<()> {
-    let bar = crate::output::progress_bar(
+    let bar = crate::console::progress_bar(
         n,
         "{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})",
     );
@@ -248,7 +248,7 @@ fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Resu
 fn scenario_line(s: &Scenario) -> String {
     format!(
         "body {} | controller {:?} (q {}, r1 {}, r2 {}{}) | delays {} s sensory + {} s motor | noise {} ({:?}), sensor noise {} | dt {} s, {} s | plant {:?}, estimator {:?} | seed {}",
-        crate::output::printable(&s.body.name),
+        crate::console::printable(&s.body.name),
         s.controller.kind,
         s.controller.q,
         s.controller.r1,

@@ -1,4 +1,5 @@
-//! Text formatting helpers shared by the subcommands.
+//! What a command writes to the terminal: standard output that never panics (`outln!`, `out!`),
+//! matrices as text and rows, printable names, and the progress bar on standard error.
 
 use std::fmt::Write;
 
@@ -67,7 +68,7 @@ pub fn printable(text: &str) -> String {
 #[macro_export]
 macro_rules! outln {
     ($($t:tt)*) => {
-        $crate::output::println(&format!($($t)*))?
+        $crate::console::println(&format!($($t)*))?
     };
 }
 
@@ -75,7 +76,7 @@ macro_rules! outln {
 #[macro_export]
 macro_rules! out {
     ($($t:tt)*) => {
-        $crate::output::print(&format!($($t)*))?
+        $crate::console::print(&format!($($t)*))?
     };
 }
 
