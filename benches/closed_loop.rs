@@ -6,6 +6,9 @@
 //!
 //! `cargo bench --bench closed_loop`
 
+// criterion_group! defines an undocumented `pub fn` (the workspace warns on missing docs).
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use posture::model::Body;
 use posture::sim::NullRecorder;

@@ -13,6 +13,9 @@
 //!
 //! `cargo bench --bench lqg -- --quick`
 
+// criterion_group! defines an undocumented `pub fn` (the workspace warns on missing docs).
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -6,6 +6,9 @@
 //!
 //! `cargo bench --bench lqr -- --warm-up-time 1 --measurement-time 3`
 
+// criterion_group! defines an undocumented `pub fn` (the workspace warns on missing docs).
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};

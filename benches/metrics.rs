@@ -3,6 +3,9 @@
 //!
 //! `cargo bench --bench metrics`
 
+// criterion_group! defines an undocumented `pub fn` (the workspace warns on missing docs).
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use posture::metrics::{fit_sdf, stabilogram_diffusion, SdfFitOptions};
 use rand::SeedableRng;

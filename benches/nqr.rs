@@ -12,6 +12,9 @@
 //! per stage per iteration (the goal: <= 50 ns), measured outside criterion: cold
 //! solves repeated, and warm solves along a 200-step closed loop with seeded process noise.
 
+// criterion_group! defines an undocumented `pub fn` (the workspace warns on missing docs).
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::time::Instant;
 

@@ -70,6 +70,7 @@ fn no_leftovers(dir: &Path, what: &str) {
     assert!(left.is_empty(), "{what}: left behind {left:?}");
 }
 
+#[allow(unsafe_code)] // libc::mkfifo (the workspace denies unsafe code elsewhere)
 fn mkfifo(p: &Path) {
     let c = std::ffi::CString::new(p.as_os_str().as_encoded_bytes()).unwrap();
     // SAFETY: a valid NUL-terminated path.

@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use common::{bin, entries, tmpdir};
 
 /// Start a long run, wait until it writes, send `signal`, and check what it left.
+#[allow(unsafe_code)] // libc::kill (the workspace denies unsafe code elsewhere)
 fn interrupt_with(signal: libc::c_int, name: &str) {
     let dir = tmpdir(name);
     let path = dir.join("long.mcap");

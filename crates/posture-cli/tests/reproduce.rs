@@ -246,6 +246,7 @@ fn missing_recordings_warn_and_the_report_says_why() {
 }
 
 #[test]
+#[allow(unsafe_code)] // libc::kill (the workspace denies unsafe code elsewhere)
 fn ctrl_c_exits_130_and_leaves_no_directory() {
     let Some(bds) = bds_dir() else { return };
     let d = tmpdir("sigint");

@@ -133,6 +133,9 @@ pub struct CopMsg {
 /// joint torques (first two entries; the others 0)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
+// No doc comments on the variants: schemars would turn them into a `oneOf` and change the
+// schemas written into every MCAP file; the enum's doc says what each value means.
+#[allow(missing_docs)]
 pub enum ProcessEnters {
     State,
     Torque,
@@ -157,6 +160,9 @@ pub struct NoiseMsg {
 /// Algorithm that produced the command
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
+// No doc comments on the variants: schemars would turn them into a `oneOf` and change the
+// schemas written into every MCAP file; the enum's doc says what each value means.
+#[allow(missing_docs)]
 pub enum BackendName {
     Lqr,
     Newton,

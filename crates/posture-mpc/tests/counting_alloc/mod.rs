@@ -1,6 +1,10 @@
 //! A counting global allocator for the allocation tests: it records the allocations (and
 //! reallocations) made by the current thread.
 
+// A `GlobalAlloc` is an unsafe trait: the one place in the workspace that needs unsafe code
+// besides the CLI tests' libc calls (the workspace denies it elsewhere).
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
