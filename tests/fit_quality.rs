@@ -1,5 +1,5 @@
 //! The default scenario against the recordings it was fitted to (the six eyes-open,
-//! firm-surface trials of the two young adults in `shared/data/bds`), with the COP of both
+//! firm-surface trials of subjects 1 and 12 in the bundled `data/bds`), with the COP of both
 //! low-pass filtered at 10 Hz as the data set's was, over 20 seeds.
 //!
 //! The fitting issue's bar: the default's AP COP RMS and mean speed within 15%, and its SDF
@@ -25,18 +25,14 @@ const TRIALS: [&str; 6] = [
 /// Seeds of the simulated side (the 20).
 const SEEDS: usize = 20;
 
-/// (recorded, simulated) feature statistics, or None without the data.
-fn both() -> Option<(FeatureStats, FeatureStats)> {
-    let Some(dir) = bds_dir() else {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-        return None;
-    };
-    let trials = bds_trials(&dir, &TRIALS);
+/// (recorded, simulated) feature statistics.
+fn both() -> (FeatureStats, FeatureStats) {
+    let trials = bds_trials(&bds_dir(), &TRIALS);
     let lowpass = Some(posture::metrics::BDS_LOWPASS_HZ);
     let rec = recorded_features(&trials, lowpass).unwrap();
     let (sim, _, falls) = scenario_features(&Scenario::default(), SEEDS, 0, lowpass).unwrap();
     assert_eq!(falls, 0, "the default fell");
-    Some((rec, sim))
+    (rec, sim)
 }
 
 fn ratios(rec: &FeatureStats, sim: &FeatureStats) -> (f64, f64, f64) {
@@ -54,7 +50,7 @@ const CRITICAL_TIME_REL: f64 = 0.25;
 
 #[test]
 fn the_fitted_default_sways_like_the_trials_it_was_fitted_to() {
-    let Some((rec, sim)) = both() else { return };
+    let (rec, sim) = both();
     let (rms, speed, tc) = ratios(&rec, &sim);
     println!("simulated / recorded: RMS {rms:.3}, mean speed {speed:.3}, critical time {tc:.3}");
     assert!((rms - 1.0).abs() <= RMS_REL, "RMS ratio {rms}");

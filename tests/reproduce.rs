@@ -1,5 +1,5 @@
 //! The reproduction study as a whole: every claim the issue names is present with a verdict,
-//! and the claims set beside the shared recordings are judged from them.
+//! and the claims set beside the bundled recordings are judged from them.
 
 mod common;
 
@@ -10,7 +10,7 @@ use posture::sim::reproduce::{
 
 /// Subject 1's and subject 12's eyes-open, firm-surface trials.
 fn subjects() -> Vec<RecordedSubject> {
-    let dir = bds_dir().expect("the shared recordings (set POSTURE_BDS_DIR)");
+    let dir = bds_dir();
     let load = |names: &[&str]| bds_trials(&dir, names);
     vec![
         RecordedSubject {

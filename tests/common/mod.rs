@@ -1,14 +1,15 @@
-//! Helpers shared by the top-level tests that read the shared BDS recordings.
+//! Helpers shared by the top-level tests that read the bundled BDS recordings.
 
 use std::path::{Path, PathBuf};
 
-use posture::io::forceplate::{find_bds_dir, read_bds};
+use posture::io::forceplate::read_bds;
 use posture::sim::fit::RecordedTrial;
 
-/// Where the shared BDS subset is (`$POSTURE_BDS_DIR`, or `shared/data/bds` in or beside the
-/// checkout); `None` without it.
-pub fn bds_dir() -> Option<PathBuf> {
-    find_bds_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
+/// Where the bundled BDS subset is (`posture_io::data::find_bds_dir`: the repository's
+/// `data/bds`, or `$POSTURE_BDS_DIR`). Panics, saying where it looked, when it is not there:
+/// the tests that read it never pass without it.
+pub fn bds_dir() -> PathBuf {
+    posture::io::data::find_bds_dir().unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The trial files `names` of the BDS directory `dir` as recorded trials, each named by its

@@ -1,4 +1,4 @@
-//! `posture-cli analyze`: JSON keys and values on a shared BDS trial, a CSV input, and bad input
+//! `posture-cli analyze`: JSON keys and values on bundled BDS trials, a CSV input, and bad input
 //! (exit code 2, a message naming file, line and field).
 
 mod common;
@@ -12,7 +12,7 @@ use common::{
 
 #[test]
 fn analyze_bds_json_matches_the_published_values() {
-    let Some(dir) = bds_dir() else { return };
+    let dir = bds_dir();
     let out_dir = tmpdir("bds");
     let csv = out_dir.join("summary.csv");
     let out = Command::new(bin())
@@ -211,7 +211,7 @@ fn analyze_c3d_detected_with_plates_and_errors() {
 
 #[test]
 fn analyze_c3d_equals_its_bds_source() {
-    let Some(dir) = bds_dir() else { return };
+    let dir = bds_dir();
     let out = run(&[
         dir.join("BDS00001.txt").as_os_str(),
         c3d_fixture("bds00001_type2.c3d").as_os_str(),

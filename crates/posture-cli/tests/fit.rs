@@ -20,7 +20,7 @@ const FAST: &[&str] = &[
 
 #[test]
 fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
-    let Some(dir) = bds_dir() else { return };
+    let dir = bds_dir();
     let d = tmpdir("fit");
     let toml = d.join("fitted.toml");
     let figs = d.join("figs");
@@ -76,7 +76,7 @@ fn a_fit_writes_a_scenario_that_simulate_runs_and_json_with_the_report_keys() {
 
 #[test]
 fn bad_input_exits_2_names_the_parameter_and_writes_nothing() {
-    let Some(dir) = bds_dir() else { return };
+    let dir = bds_dir();
     let d = tmpdir("fitbad");
     let toml = d.join("fitted.toml");
     let trial = dir.join("BDS00001.txt");

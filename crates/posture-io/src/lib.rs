@@ -16,6 +16,9 @@
 //!   recording's stabilogram and SDF ([`figures::recording`]).
 //! - [`forceplate`]: force-plate recordings (BDS text, generic CSV/TSV with COP or force and
 //!   moment columns, C3D force platforms of types 2 and 4) and their posturography metrics.
+//! - [`data`]: where the repository's bundled recordings (`data/bds/`, `data/pds/`) are, from
+//!   any working directory (the checkout the program was built from, or `$POSTURE_BDS_DIR` /
+//!   `$POSTURE_DATA_DIR`), with an error that says where it looked when they are not there.
 //! - [`csv`]: a run streamed as CSV, one row per step ([`CsvRecorder`], columns in
 //!   [`CSV_HEADER`]).
 //! - [`report`]: the reproduction report of `posture_sim::reproduce` ([`write_report`]):
@@ -31,6 +34,7 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod data;
 pub mod error;
 pub mod figures;
 pub mod forceplate;

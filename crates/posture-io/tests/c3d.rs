@@ -98,9 +98,7 @@ fn assert_same(c3d: &CopRecording, bds: &CopRecording, what: &str) {
 
 #[test]
 fn type2_plate_gives_the_bds_metrics() {
-    let Some(dir) = common::bds_dir_or_skip() else {
-        return;
-    };
+    let dir = common::bds_dir();
     let c3d = read_c3d(&fixture("bds00001_type2.c3d"), 1).unwrap();
     assert_eq!(c3d.len(), 6000);
     assert_same(&c3d, &bds(&dir, "BDS00001", 6000), "type 2");
@@ -108,9 +106,7 @@ fn type2_plate_gives_the_bds_metrics() {
 
 #[test]
 fn type4_plate_with_calibration_and_plate_selection() {
-    let Some(dir) = common::bds_dir_or_skip() else {
-        return;
-    };
+    let dir = common::bds_dir();
     let path = fixture("bds_two_plates_type4.c3d");
     // Plate 2 (type 4, calibration matrix, ORIGIN written with a positive z).
     let p2 = read_c3d(&path, 2).unwrap();

@@ -1,5 +1,6 @@
-//! Force-plate readers: the 24 shared BDS trials against the data set authors' published
-//! metrics, the AP axis decision, the generic table reader and its errors.
+//! Force-plate readers: the 120 bundled BDS trials (10 young adults, `data/bds`) against the
+//! data set authors' published metrics, the AP axis decision, the generic table reader and its
+//! errors.
 
 mod common;
 
@@ -41,12 +42,11 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn bds_trials_reproduce_the_published_metrics() {
-    let Some(dir) = common::bds_dir_or_skip() else {
-        return;
-    };
+    let dir = common::bds_dir();
     let rows = published(&dir);
-    assert_eq!(rows.len(), 24);
+    assert_eq!(rows.len(), 120);
     let mut worst = [0.0_f64; 3];
+    let mut no_sdf_fit = Vec::new();
     for (trial, area, velo, mfreq) in &rows {
         let rec = read_bds(&dir.join(format!("{trial}.txt"))).unwrap();
         assert_eq!(rec.len(), 6000);
@@ -65,8 +65,13 @@ fn bds_trials_reproduce_the_published_metrics() {
         for k in 0..3 {
             worst[k] = worst[k].max(e[k]);
         }
-        assert!(a.sdf_ap.is_some(), "{trial}: SDF fit");
+        if a.sdf_ap.is_none() {
+            no_sdf_fit.push(trial.as_str());
+        }
     }
+    // The Collins-De Luca fit finds a critical point on every trial but one, whose long-term
+    // line meets the short-term one at a negative lag (bds_sdf_fit_is_stable_... below).
+    assert_eq!(no_sdf_fit, ["BDS00051"]);
     println!(
         "max relative error: area {:.2e}, velo {:.2e}, mfreq {:.2e}",
         worst[0], worst[1], worst[2]
@@ -78,9 +83,10 @@ fn bds_trials_reproduce_the_published_metrics() {
 
 #[test]
 fn bds_x_is_the_larger_sway_axis_and_matches_the_moments() {
-    let Some(dir) = common::bds_dir_or_skip() else {
-        return;
-    };
+    let dir = common::bds_dir();
+    // Trials where COPx does not have the longer path, or Fx does not fluctuate more than Fy,
+    // and the number where COPx has the larger SD.
+    let (mut path_shorter, mut fx_smaller) = (Vec::new(), Vec::new());
     let mut sd_larger = 0;
     for (trial, ..) in published(&dir) {
         let path = dir.join(format!("{trial}.txt"));
@@ -93,10 +99,9 @@ fn bds_x_is_the_larger_sway_axis_and_matches_the_moments() {
         if sd(&rec.ap_m) > sd(&rec.ml_m) {
             sd_larger += 1;
         }
-        assert!(
-            path_len(&rec.ap_m) > path_len(&rec.ml_m),
-            "{trial}: AP path"
-        );
+        if path_len(&rec.ap_m) <= path_len(&rec.ml_m) {
+            path_shorter.push(trial.clone());
+        }
         let text = std::fs::read_to_string(&path).unwrap();
         let col = |i: usize| -> Vec<f64> {
             text.lines()
@@ -104,10 +109,9 @@ fn bds_x_is_the_larger_sway_axis_and_matches_the_moments() {
                 .map(|l| l.split('\t').nth(i).unwrap().parse().unwrap())
                 .collect()
         };
-        assert!(
-            sd(&col(1)) > sd(&col(2)),
-            "{trial}: Fx fluctuates more than Fy"
-        );
+        if sd(&col(1)) <= sd(&col(2)) {
+            fx_smaller.push(trial.clone());
+        }
         // The same COP from the force and moment columns (COPx = -My/Fz, COPy = Mx/Fz).
         let fm = parse_table(
             &std::fs::read_to_string(&path).unwrap(),
@@ -125,8 +129,23 @@ fn bds_x_is_the_larger_sway_axis_and_matches_the_moments() {
             assert!((a - b).abs() < 2e-6, "{trial}: {a} vs {b}");
         }
     }
-    // All but BDS00143 and BDS00144 (subject 12, eyes open, foam).
-    assert_eq!(sd_larger, 22);
+    // COPx has the longer path in 114 of the 120 trials: every exception is subject 6's
+    // (BDS00061 to BDS00072, whose ML sway is unusually large on half of the trials), none of
+    // the nine other subjects'. Fx fluctuates more than Fy in 112: the exceptions are subject
+    // 6's and BDS00114 (subject 10, eyes closed, foam).
+    assert_eq!(
+        path_shorter,
+        ["BDS00061", "BDS00064", "BDS00066", "BDS00067", "BDS00069", "BDS00071"]
+    );
+    assert_eq!(
+        fx_smaller,
+        [
+            "BDS00061", "BDS00062", "BDS00064", "BDS00066", "BDS00067", "BDS00069", "BDS00071",
+            "BDS00114"
+        ]
+    );
+    // 109 of 120: all but 11, of subjects 3, 6, 9, 10, 11 and 12, mostly on foam.
+    assert_eq!(sd_larger, 109);
 }
 
 #[test]
@@ -231,18 +250,17 @@ fn bds_header_is_checked() {
     assert!(e.to_string().contains("/nonexistent/BDS.txt"));
 }
 
-/// The default SDF fit (fixed Collins & De Luca regions) on the 24 shared trials: it finds a
-/// critical point on every trial, inside the range the SDF literature reports for quiet
-/// standing, and that point moves little when the region bounds move by 20% each way.
+/// The default SDF fit (fixed Collins & De Luca regions) on the 120 bundled trials: it finds a
+/// critical point inside the range the SDF literature reports for quiet standing, and that
+/// point moves little when the region bounds move by 20% each way, on all trials but three
+/// named ones, where real sway has no clean two-region SDF.
 #[test]
-fn bds_sdf_fit_is_stable_across_the_shared_trials() {
+fn bds_sdf_fit_is_stable_across_the_bundled_trials() {
     use posture_metrics::{
         fit_sdf, fit_sdf_regions, max_lag_for_record, stabilogram_diffusion, SdfFitOptions,
         SdfRegions,
     };
-    let Some(dir) = common::bds_dir_or_skip() else {
-        return;
-    };
+    let dir = common::bds_dir();
     // Quiet-standing critical times in the literature lie around 0.5-2.5 s (Collins & De Luca
     // 1993: about 1 s); a procedure that puts a healthy trial outside 0.2-5 s is not finding
     // the short/long-term transition.
@@ -252,18 +270,29 @@ fn bds_sdf_fit_is_stable_across_the_shared_trials() {
     // choice of bounds, not by the curve.
     const MAX_SHIFT_S: f64 = 0.75;
     let mut worst_shift: f64 = 0.0;
+    let (mut no_fit, mut out_of_range, mut unstable) = (Vec::new(), Vec::new(), Vec::new());
+    let mut tc_seen = (f64::INFINITY, 0.0_f64);
     for (trial, ..) in published(&dir) {
         let rec = read_bds(&dir.join(format!("{trial}.txt"))).unwrap();
         let dt = 1.0 / rec.rate_hz;
         let curve = stabilogram_diffusion(&rec.ap_m, dt, max_lag_for_record(rec.len() as f64 * dt))
             .unwrap();
-        let base = fit_sdf_regions(&curve, &SdfRegions::default()).unwrap();
         let free = fit_sdf(&curve, &SdfFitOptions::default()).ok();
+        let free_s = free.map_or("none".into(), |f| format!("{:.3} s", f.critical_time_s));
+        let base = match fit_sdf_regions(&curve, &SdfRegions::default()) {
+            Ok(b) => b,
+            Err(e) => {
+                println!("{trial}: no critical point ({e}) | free breakpoint {free_s}");
+                no_fit.push(trial);
+                continue;
+            }
+        };
         let tc = base.critical_time_s;
-        assert!(
-            (TC_RANGE_S.0..=TC_RANGE_S.1).contains(&tc),
-            "{trial}: critical time {tc} s"
-        );
+        if !(TC_RANGE_S.0..=TC_RANGE_S.1).contains(&tc) {
+            out_of_range.push(trial.clone());
+        } else {
+            tc_seen = (tc_seen.0.min(tc), tc_seen.1.max(tc));
+        }
         let mut shift: f64 = 0.0;
         for (fs, fl) in [
             (0.8, 1.0),
@@ -278,18 +307,35 @@ fn bds_sdf_fit_is_stable_across_the_shared_trials() {
                 long_min_s: SdfRegions::default().long_min_s * fl,
                 ..SdfRegions::default()
             };
-            let f = fit_sdf_regions(&curve, &r).unwrap();
-            shift = shift.max((f.critical_time_s - tc).abs());
+            // A bound's move that leaves no critical point is the least stable outcome.
+            shift = match fit_sdf_regions(&curve, &r) {
+                Ok(f) => shift.max((f.critical_time_s - tc).abs()),
+                Err(_) => f64::INFINITY,
+            };
         }
         println!(
-            "{trial}: tc {tc:.3} s (bounds +-20%: max shift {shift:.3} s), msd {:.2} mm2, Ds {:.2} Dl {:.3} mm2/s | free breakpoint {}",
+            "{trial}: tc {tc:.3} s (bounds +-20%: max shift {shift:.3} s), msd {:.2} mm2, Ds {:.2} Dl {:.3} mm2/s | free breakpoint {free_s}",
             base.critical_msd_mm2,
             base.d_short_mm2_s,
             base.d_long_mm2_s,
-            free.map_or("none".into(), |f| format!("{:.3} s", f.critical_time_s))
         );
-        worst_shift = worst_shift.max(shift);
+        if shift > MAX_SHIFT_S {
+            unstable.push(trial);
+        } else {
+            worst_shift = worst_shift.max(shift);
+        }
     }
-    println!("largest shift of the critical time with the bounds: {worst_shift:.3} s");
+    println!(
+        "critical times {:.3}-{:.3} s; largest shift with the bounds {worst_shift:.3} s; no critical point {no_fit:?}, outside {TC_RANGE_S:?} s {out_of_range:?}, unstable {unstable:?}",
+        tc_seen.0, tc_seen.1
+    );
     assert!(worst_shift <= MAX_SHIFT_S, "{worst_shift}");
+    // BDS00051 (subject 5, eyes closed, firm): the long-term line is the steeper at short lags
+    // and meets the short-term one at -0.48 s. BDS00028 (subject 3, eyes open, firm): they meet
+    // at 0.06 s, and a 20% move of a bound leaves no critical point. BDS00055 (subject 5, eyes
+    // open, firm): its long-term slope is steeper than its short-term one (D 9.4 against
+    // 7.1 mm²/s), and the point moves 0.80 s with the bounds.
+    assert_eq!(no_fit, ["BDS00051"]);
+    assert_eq!(out_of_range, ["BDS00028"]);
+    assert_eq!(unstable, ["BDS00028", "BDS00055"]);
 }

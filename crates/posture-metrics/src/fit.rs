@@ -462,9 +462,11 @@ pub fn fit_sdf_default(curve: &SdfCurve) -> Result<SdfFit> {
 /// up to about 1 s, long-term from about 2.5 s to 10 s). Unlike the free-breakpoint fit
 /// [`fit_sdf`], the regions do not move with the curve, so the critical point is not pulled to
 /// long lags by the noisy, often non-monotone long-lag part of a real recording's SDF: on the
-/// 24 shared trials it lies between 0.5 and 3.2 s (the free-breakpoint fit puts four young
-/// adults' eyes-open trials at 4.6 to 8.8 s), and on simulated runs with a clean plateau the
-/// two agree (0.98 against 0.89 s on the default scenario, seed 0).
+/// 24 trials of subjects 1 and 12 in `data/bds` it lies between 0.5 and 3.2 s (the
+/// free-breakpoint fit puts four young adults' eyes-open trials at 4.6 to 8.8 s; over all 120
+/// bundled trials it lies in 0.33-3.5 s on 118, see posture-io's forceplate tests), and on
+/// simulated runs with a clean plateau the two agree (0.98 against 0.89 s on the default
+/// scenario, seed 0).
 ///
 /// The lines of the result cover their fitted regions, each extended to the critical time when
 /// that lies beyond the region (so that a figure draws them meeting); `sse_mm4` is the sum of

@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests of `posture-cli`: the built binary and a run of it,
-//! a fresh temporary directory and its entries, the shared BDS subset, and the checks of a
+//! a fresh temporary directory and its entries, the bundled BDS subset, and the checks of a
 //! run's exit status. Each test file includes it with `mod common;`; an item that some test
 //! binary does not use is marked `#[allow(dead_code)]`.
 
@@ -40,16 +40,12 @@ pub fn entries(dir: &Path) -> Vec<String> {
     v
 }
 
-/// The shared BDS subset (`posture_io::forceplate::find_bds_dir` from the repository's root),
-/// or `None` after a notice that the calling test is skipped.
+/// The bundled BDS subset (`posture_io::data::find_bds_dir`: the repository's `data/bds`, or
+/// `$POSTURE_BDS_DIR`). Panics, saying where it looked, when it is not there: the tests that
+/// read it never pass without it.
 #[allow(dead_code)]
-pub fn bds_dir() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let dir = posture_io::forceplate::find_bds_dir(&root);
-    if dir.is_none() {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-    }
-    dir
+pub fn bds_dir() -> PathBuf {
+    posture_io::data::find_bds_dir().unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// What the run wrote to standard error, as text.

@@ -11,13 +11,15 @@
 //! **`COPx` is AP and `COPy` is ML**, with their signs as recorded. Evidence:
 //! * the data set's paper reports the COP in the AP and ML directions of the subject, but the
 //!   files name the columns only by the plate's axes, so the assignment rests on the signals;
-//! * the signals, over the 24 trials of `data/bds/` (tested): the path length of `COPx` exceeds
-//!   that of `COPy` in all 24 (for example trial BDS00001: 334 mm vs 115 mm), the horizontal
-//!   force `Fx` fluctuates more than `Fy` in all 24 (the AP shear that accelerates the body's
-//!   centre of mass in sagittal sway), and the SD of `COPx` exceeds that of `COPy` in 22 of 24
-//!   (BDS00001: 2.96 mm vs 1.69 mm; the two exceptions, BDS00143 and BDS00144, are subject 12
-//!   on foam with eyes open, where ML sway grows); quiet stance with the feet side by side
-//!   sways more AP than ML;
+//! * the signals, over the 120 trials of the 10 subjects in `data/bds/` (tested): the path
+//!   length of `COPx` exceeds that of `COPy` in 114 (for example trial BDS00001: 334 mm vs
+//!   115 mm), in every trial of nine subjects; the six exceptions are all subject 6's, whose ML
+//!   sway is unusually large in half of the trials. The horizontal force `Fx` fluctuates more
+//!   than `Fy` in 112 (the AP shear that accelerates the body's centre of mass in sagittal
+//!   sway; the exceptions are subject 6's and BDS00114), and the SD of `COPx` exceeds that of
+//!   `COPy` in 109 (BDS00001: 2.96 mm vs 1.69 mm; the exceptions are mostly on foam, where ML
+//!   sway grows, such as BDS00143 and BDS00144 of subject 12 with eyes open); quiet stance with
+//!   the feet side by side sways more AP than ML;
 //! * consistently, `COPx = -My/Fz` then moves with `My`, the moment about the plate's y (ML)
 //!   axis, which is the sagittal-plane moment of ankle plantar/dorsiflexion.
 //!

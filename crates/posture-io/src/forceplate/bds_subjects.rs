@@ -1,7 +1,7 @@
-//! The shared Balance Data Set recordings grouped by subject ([`load_bds_subjects`]): the
-//! trials of one vision and surface condition listed in `BDSinfoCOP-subset.tsv`, each read
-//! with the BDS reader ([`super::read_bds`], which decides the AP axis), with the subject's
-//! height and mass for a body scaled to them.
+//! The Balance Data Set recordings grouped by subject ([`load_bds_subjects`]): the trials of
+//! one vision and surface condition listed in `BDSinfoCOP-subset.tsv`, each read with the BDS
+//! reader ([`super::read_bds`], which decides the AP axis), with the subject's height and mass
+//! for a body scaled to them. The bundled subset (`data/bds/`) is found by [`crate::data`].
 
 use std::path::{Path, PathBuf};
 
@@ -10,7 +10,7 @@ use posture_sim::reproduce::RecordedSubject;
 
 use super::{read_bds, read_text, CopRecording, ForcePlateError, Result};
 
-/// The subject table of the shared subset, in the data directory.
+/// The subject table of a BDS subset, in its folder.
 pub const BDS_INFO_FILE: &str = "BDSinfoCOP-subset.tsv";
 
 /// Values of the table's `Vision` column.
@@ -18,27 +18,6 @@ pub const BDS_VISIONS: [&str; 2] = ["Open", "Closed"];
 
 /// Values of the table's `Surface` column.
 pub const BDS_SURFACES: [&str; 2] = ["Firm", "Foam"];
-
-/// Environment variable naming the directory of the shared BDS subset (read by
-/// [`find_bds_dir`]).
-pub const BDS_DIR_ENV: &str = "POSTURE_BDS_DIR";
-
-/// Where the shared BDS subset is: the directory named by `$POSTURE_BDS_DIR` if it is set
-/// (returned as given, whether or not it holds the files, so that a wrong setting fails
-/// loudly where it is read), otherwise the first of `ROOT/shared/data/bds` and
-/// `ROOT/../shared/data/bds` that holds [`BDS_INFO_FILE`]; `None` if neither does. `ROOT` is
-/// the repository's root (the checkout sits beside `shared/` on the project's machines).
-pub fn find_bds_dir(root: &Path) -> Option<PathBuf> {
-    if let Some(d) = std::env::var_os(BDS_DIR_ENV) {
-        return Some(PathBuf::from(d));
-    }
-    [
-        root.join("shared/data/bds"),
-        root.join("../shared/data/bds"),
-    ]
-    .into_iter()
-    .find(|d| d.join(BDS_INFO_FILE).is_file())
-}
 
 /// Centimetres per metre (the table's `Height` is in cm).
 const CM_PER_M: f64 = 100.0;
@@ -67,7 +46,7 @@ struct Row {
     mass_kg: f64,
 }
 
-/// The trials of the shared BDS subset in `dir` with `Vision = vision` and `Surface =
+/// The trials of the BDS subset in `dir` (the bundled one is [`crate::data::find_bds_dir`]) with `Vision = vision` and `Surface =
 /// surface` (`Open`/`Closed`, `Firm`/`Foam`, case-insensitive; the project's fits use
 /// `Open`, `Firm`), grouped by subject in the table's order, each subject labelled
 /// `BDS subject 1 (F, 33 y, 157.5 cm, 54.2 kg)` (age in completed years) with its height (m)

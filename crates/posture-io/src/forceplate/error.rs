@@ -67,6 +67,21 @@ pub enum ForcePlateError {
         /// What is valid.
         valid: String,
     },
+    /// The BDS recordings are not in the folder where they were looked for (it holds no
+    /// `BDSinfoCOP-subset.tsv`): the bundled data of [`crate::data`] on a machine without the
+    /// checkout the program was built from, or an environment variable naming the wrong folder.
+    #[error(
+        "no BDS recordings in {} (no BDSinfoCOP-subset.tsv there; that folder is {origin}): {hint}",
+        dir.display()
+    )]
+    MissingData {
+        /// The folder looked in.
+        dir: PathBuf,
+        /// How that folder was chosen (an environment variable, or the checkout's `data/`).
+        origin: String,
+        /// How to point at the data instead.
+        hint: String,
+    },
     /// The metrics of the record could not be computed.
     #[error("{}: {source}", path.display())]
     Metrics {

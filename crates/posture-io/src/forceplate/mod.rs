@@ -1,8 +1,8 @@
 //! Force-plate recordings: readers of the BDS text format ([`read_bds`]), of generic CSV/TSV
 //! tables with named COP, or force and moment, columns ([`read_table`]) and of C3D force
 //! platforms of types 2 and 4 ([`read_c3d`]), the format of a file ([`detect_format`]), the
-//! posturography of a recording ([`analyze_recording`]), and the shared BDS recordings grouped
-//! by subject ([`load_bds_subjects`]).
+//! posturography of a recording ([`analyze_recording`]), and BDS recordings grouped by subject
+//! ([`load_bds_subjects`]; the bundled ones are found by [`crate::data`]).
 //!
 //! Every reader returns a [`CopRecording`]: the antero-posterior (AP) and medio-lateral (ML)
 //! COP in metres at a constant rate. The AP/ML assignment and the signs are decided per format
@@ -21,9 +21,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 pub use bds::{parse_bds, read_bds, BDS_HEADER};
-pub use bds_subjects::{
-    find_bds_dir, load_bds_subjects, BDS_DIR_ENV, BDS_INFO_FILE, BDS_SURFACES, BDS_VISIONS,
-};
+pub use bds_subjects::{load_bds_subjects, BDS_INFO_FILE, BDS_SURFACES, BDS_VISIONS};
 pub use c3d::{
     is_c3d, looks_like_c3d, parse_c3d, read_c3d, MAX_C3D_BYTES, PLATE_EDGE_MARGIN, RAW_GROUP,
 };
@@ -133,7 +131,9 @@ pub struct TrialAnalysis {
     pub cop: posture_metrics::PlanarCopMetrics,
     /// AP statistics.
     pub ap: posture_metrics::CopAxisMetrics,
-    /// AP SDF fit, `None` when the fit is impossible (a record too short for it).
+    /// AP SDF fit, `None` when the fit is impossible: a record too short for it, or an SDF
+    /// whose two regions' lines do not meet in `(0, last lag]` (one of the 120 bundled trials,
+    /// BDS00051).
     pub sdf_ap: Option<SdfSummary>,
 }
 

@@ -1,25 +1,16 @@
 //! Helpers shared by several of this crate's test files (`mod common;`). Not every file uses
 //! every helper, hence the `dead_code` allowances.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use posture_io::forceplate::{find_bds_dir, CopColumns, Delimiter, RateSource, TableOptions};
+use posture_io::forceplate::{CopColumns, Delimiter, RateSource, TableOptions};
 
-/// The shared BDS subset's directory: [`find_bds_dir`] from the repository's root.
+/// The bundled BDS subset's directory (`posture_io::data::find_bds_dir`: the repository's
+/// `data/bds`, or `$POSTURE_BDS_DIR`). Panics, saying where it looked, when it is not there:
+/// the tests that read it never pass without it.
 #[allow(dead_code)]
-pub fn bds_dir() -> Option<PathBuf> {
-    find_bds_dir(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
-}
-
-/// As [`bds_dir`]; when there is none, prints that the calling test is skipped (it then
-/// returns).
-#[allow(dead_code)]
-pub fn bds_dir_or_skip() -> Option<PathBuf> {
-    let dir = bds_dir();
-    if dir.is_none() {
-        println!("NOTICE: shared/data/bds not found (set POSTURE_BDS_DIR); test skipped");
-    }
-    dir
+pub fn bds_dir() -> PathBuf {
+    posture_io::data::find_bds_dir().unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// How a BDS trial's force and moment columns read as a generic table: tab-separated, forces
