@@ -122,11 +122,11 @@ fn a_small_study_writes_the_four_outputs_and_prints_the_table() {
             "{c}"
         );
     }
-    for f in entries(&out.join("figures")) {
+    assert!(!claims.is_empty(), "no claims: {json}");
+    let figures = entries(&out.join("figures"));
+    assert!(!figures.is_empty(), "no figures");
+    for f in figures {
         assert!(f.ends_with(".svg"), "{f}");
-    }
-    if claims.is_empty() {
-        println!("NOTICE: the study has no claims yet; the table and the figures were not checked");
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
@@ -247,7 +247,7 @@ fn missing_recordings_warn_and_the_report_says_why() {
 
 #[test]
 fn ctrl_c_exits_130_and_leaves_no_directory() {
-    let Some(bds) = bds_dir() else { return };
+    let bds = bds_dir();
     let d = tmpdir("sigint");
     let out = d.join("report");
     let child = Command::new(bin())
@@ -270,16 +270,7 @@ fn ctrl_c_exits_130_and_leaves_no_directory() {
     // SAFETY: sending a signal to the child we spawned (not yet waited for).
     assert_eq!(unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) }, 0);
     let o = child.wait_with_output().unwrap();
-    if o.status.code() == Some(0) {
-        let json = results_json(&out);
-        assert!(
-            json["claims"].as_array().unwrap().is_empty(),
-            "a study with claims finished within 0.5 s"
-        );
-        println!("NOTICE: the study has no claims yet and ended before Ctrl-C; test skipped");
-        std::fs::remove_dir_all(&d).unwrap();
-        return;
-    }
+    // The whole quick study takes minutes: it cannot have finished within 0.5 s.
     assert_exit(&o, 130);
     assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
     assert!(entries(&d).is_empty(), "left {:?}", entries(&d));
@@ -311,5 +302,132 @@ fn claim_selects_the_claims_run() {
         .map(|c| c["id"].as_str().unwrap())
         .collect();
     assert_eq!(ids, ["mihelj2003.open_loop_poles"]);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// `reproduce` with `args` and `--json`, run in `cwd` with the data's environment variables
+/// removed, then `envs` set.
+fn reproduce_json_in(cwd: &Path, args: &[&str], envs: &[(&str, &Path)]) -> Output {
+    let mut c = Command::new(bin());
+    c.current_dir(cwd)
+        .arg("reproduce")
+        .args(args)
+        .arg("--json")
+        .env_remove(posture_io::data::BDS_DIR_ENV)
+        .env_remove(posture_io::data::DATA_DIR_ENV);
+    for (k, v) in envs {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+/// The claim `id` of a results.json on standard output.
+fn claim_of(o: &Output, id: &str) -> serde_json::Value {
+    assert_exit(o, 0);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let claims = json["claims"].as_array().unwrap();
+    claims
+        .iter()
+        .find(|c| c["id"] == id)
+        .unwrap_or_else(|| panic!("no {id} in {json}"))
+        .clone()
+}
+
+const REALDATA: &[&str] = &[
+    "--claim",
+    "realdata.default_scenario",
+    "--quick",
+    "--seeds",
+    "2",
+];
+
+#[test]
+fn the_bundled_recordings_are_the_default_from_any_working_directory() {
+    // Run outside the checkout, without --recordings or the environment variables: the
+    // recordings are the repository's data/bds, found from where the binary was built.
+    let d = tmpdir("default-recordings");
+    let o = reproduce_json_in(&d, REALDATA, &[]);
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let c = claim_of(&o, "realdata.default_scenario");
+    assert_ne!(c["verdict"], "not_testable", "{c}");
+    // All subjects pooled, then each of the ten.
+    let labels: Vec<&str> = c["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels.len(), 11, "{labels:?}");
+    assert!(
+        labels[0].contains("all subjects pooled (30 trials)"),
+        "{labels:?}"
+    );
+    for s in [1, 2, 3, 5, 6, 8, 9, 10, 11, 12] {
+        let name = format!("BDS subject {s} (");
+        assert!(
+            labels.iter().any(|l| l.contains(&name)),
+            "{name}: {labels:?}"
+        );
+    }
+    assert!(entries(&d).is_empty(), "{:?}", entries(&d));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn the_environment_points_the_default_elsewhere_and_a_missing_folder_says_where_it_looked() {
+    let d = tmpdir("env-recordings");
+    // $POSTURE_BDS_DIR names the BDS folder itself: a copy of the bundled table with one
+    // subject's three trials reads as that one subject.
+    let one = d.join("one-subject");
+    std::fs::create_dir(&one).unwrap();
+    let src = bds_dir();
+    let table = std::fs::read_to_string(src.join("BDSinfoCOP-subset.tsv")).unwrap();
+    let mut lines = table.lines();
+    let mut kept = vec![lines.next().unwrap().to_string()];
+    for l in lines.filter(|l| l.split('\t').nth(1) == Some("2")) {
+        kept.push(l.to_string());
+        let trial = l.split('\t').next().unwrap();
+        std::fs::copy(
+            src.join(format!("{trial}.txt")),
+            one.join(format!("{trial}.txt")),
+        )
+        .unwrap();
+    }
+    std::fs::write(one.join("BDSinfoCOP-subset.tsv"), kept.join("\n") + "\n").unwrap();
+    let o = reproduce_json_in(&d, REALDATA, &[("POSTURE_BDS_DIR", &one)]);
+    let c = claim_of(&o, "realdata.default_scenario");
+    assert_ne!(c["verdict"], "not_testable", "{c}");
+    let labels: Vec<&str> = c["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels.len(), 1, "{labels:?}");
+    assert!(labels[0].contains("BDS subject 2 ("), "{labels:?}");
+    // $POSTURE_DATA_DIR names the data root; one without bds/ is missing data: the study runs
+    // without recordings, and the warning says where it looked and how to point at the data.
+    for (var, dir, looked) in [
+        (
+            "POSTURE_DATA_DIR",
+            d.join("no-data"),
+            d.join("no-data").join("bds"),
+        ),
+        ("POSTURE_BDS_DIR", d.join("no-bds"), d.join("no-bds")),
+    ] {
+        let o = reproduce_json_in(&d, REALDATA, &[(var, &dir)]);
+        let c = claim_of(&o, "realdata.default_scenario");
+        assert_eq!(c["verdict"], "not_testable", "{var}: {c}");
+        let err = stderr(&o);
+        for part in [
+            "warning",
+            looked.to_str().unwrap(),
+            var,
+            "--recordings DIR",
+            "POSTURE_BDS_DIR=DIR",
+        ] {
+            assert!(err.contains(part), "{var}: no {part:?} in {err}");
+        }
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -22,8 +22,8 @@ use crate::{InputError, Interrupted};
 
 /// Examples of `fit --help`.
 pub const EXAMPLES: &str = "Examples:
-  posture-cli fit ../shared/data/bds/BDS00001.txt --controller lqr -o fitted.toml
-  posture-cli fit BDS0000{1,2,3}.txt --height 1.575 --mass 54.2 --params q,delay,noise --plot figs
+  posture-cli fit data/bds/BDS00001.txt --controller lqr -o fitted.toml
+  posture-cli fit data/bds/BDS0000{1,2,3}.txt --height 1.575 --mass 54.2 --params q,delay,noise --plot figs
   posture-cli fit trial.txt --noise-input torque --params q,noise,noise_tau --bound noise_tau=1:100
   posture-cli simulate --scenario fitted.toml --seeds 20      # the fitted person
 

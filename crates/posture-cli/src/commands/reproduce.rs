@@ -14,10 +14,6 @@ use posture_sim::reproduce::{
 
 use crate::{Cancelled, InputError};
 
-/// Where the shared recordings are, relative to the working directory (the repository root
-/// beside `shared/`).
-pub const DEFAULT_RECORDINGS: &str = "../shared/data/bds";
-
 /// Examples of `reproduce --help`.
 pub const EXAMPLES: &str = "Examples:
   posture-cli reproduce --quick -o report              # every claim, 3 seeds, 20 s runs
@@ -32,10 +28,13 @@ DIR/figures/*.svg. DIR must be new, empty, or hold only an earlier report (those
 is then replaced as a whole once the new report is complete. Anything else in DIR is refused
 before the study starts. Ctrl-C stops the study and writes nothing (exit 130).
 
-The recordings (--recordings, default ../shared/data/bds) are the shared Balance Data Set
-subset: the eyes-open, firm-surface trials of BDSinfoCOP-subset.tsv, grouped by subject. When
-the directory does not exist the study runs without them, and the claims set against
-recordings are not testable (a warning says so).";
+The recordings (--recordings) are a Balance Data Set subset: the eyes-open, firm-surface
+trials of BDSinfoCOP-subset.tsv, grouped by subject. By default they are the repository's
+bundled data/bds (10 young adults; data/README.md gives the citation and licence), found from
+any working directory: $POSTURE_BDS_DIR, else bds/ in $POSTURE_DATA_DIR, else the data/bds of
+the checkout this binary was built from. When the directory does not exist the study runs
+without them, and the claims set against recordings are not testable (a warning says where it
+looked).";
 
 /// `--paper`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -77,10 +76,12 @@ pub struct ReproduceArgs {
     /// Evaluations of the recordings fit of li2012.fig9_fit. Default 60, or 20 with --quick.
     #[arg(long, value_name = "EVALS")]
     pub fit_budget: Option<usize>,
-    /// Directory of the shared BDS recordings (BDSinfoCOP-subset.tsv and BDSnnnnn.txt); when
-    /// it does not exist the study runs without recordings.
-    #[arg(long, value_name = "DIR", default_value = DEFAULT_RECORDINGS)]
-    pub recordings: PathBuf,
+    /// Directory of BDS recordings (BDSinfoCOP-subset.tsv and BDSnnnnn.txt); when it does not
+    /// exist the study runs without recordings. Default: the bundled data/bds
+    /// ($POSTURE_BDS_DIR, else bds/ in $POSTURE_DATA_DIR, else the checkout this binary was
+    /// built from).
+    #[arg(long, value_name = "DIR")]
+    pub recordings: Option<PathBuf>,
     /// A verdict threshold NAME=VALUE (repeatable): magnitude_factor, exceed_ratio,
     /// stand_fraction, two_region_fraction, sdf_match_factor, strategy_growth,
     /// realdata_factor, pole_rel_tol, pole_move_tol, lead_min_s (documented in
@@ -166,26 +167,36 @@ pub fn uses_recordings(s: &ReproSettings) -> bool {
     (li2012 && s.wants("li2012.fig9_fit")) || (all && s.wants("realdata.default_scenario"))
 }
 
-/// The eyes-open, firm-surface recordings of `dir` grouped by subject, or none (with a
-/// warning on stderr, and a sentence for the report) when `dir` does not exist.
-fn recordings(dir: &Path) -> anyhow::Result<(Vec<RecordedSubject>, Option<String>)> {
+/// The eyes-open, firm-surface recordings of `dir` (`None`: the bundled ones,
+/// `posture_io::data::locate_bds`) grouped by subject, or none (with a warning on stderr, and a
+/// sentence for the report) when the directory does not exist.
+fn recordings(dir: Option<&Path>) -> anyhow::Result<(Vec<RecordedSubject>, Option<String>)> {
+    let (dir, origin) = match dir {
+        Some(d) => (d.to_path_buf(), None),
+        None => {
+            let found = posture_io::data::locate_bds();
+            (found.dir, Some(found.origin))
+        }
+    };
     if !dir.exists() {
         let why = format!(
             "No recordings were read: the recordings directory {} does not exist, so the claims set against recordings are not testable in this report.",
             dir.display()
         );
+        let looked = posture_io::data::where_looked(&dir, origin.as_deref());
         let _ = std::io::Write::write_all(
             &mut std::io::stderr(),
             format!(
-                "warning: {} does not exist: running without recordings (the claims set against them are not testable); give --recordings DIR\n",
-                crate::output::printable(&dir.display().to_string())
+                "warning: {}: running without recordings (the claims set against them are not testable); {}\n",
+                crate::output::printable(&looked),
+                posture_io::data::DATA_HINT
             )
             .as_bytes(),
         );
         return Ok((Vec::new(), Some(why)));
     }
     Ok((
-        posture_io::forceplate::load_bds_subjects(dir, "Open", "Firm")?,
+        posture_io::forceplate::load_bds_subjects(&dir, "Open", "Firm")?,
         None,
     ))
 }
@@ -213,7 +224,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
         None => None,
     };
     let (subjects, no_recordings) = if uses_recordings(&settings) {
-        recordings(&a.recordings)?
+        recordings(a.recordings.as_deref())?
     } else {
         (Vec::new(), None)
     };
