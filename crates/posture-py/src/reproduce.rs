@@ -46,9 +46,6 @@ fn thresholds(values: Option<HashMap<String, f64>>) -> PyResult<Thresholds> {
     serde_json::from_value(serde_json::Value::Object(map)).map_err(internal)
 }
 
-/// The default recordings directory (the shared BDS subset beside the repository).
-const DEFAULT_RECORDINGS: &str = "../shared/data/bds";
-
 /// Reproduce every claim of both papers (``posture-cli reproduce``): our number with its 95%
 /// interval over seeds and a verdict (``reproduced``, ``partly``, ``not_reproduced``,
 /// ``not_testable``) under each condition.
@@ -65,11 +62,12 @@ const DEFAULT_RECORDINGS: &str = "../shared/data/bds";
 ///     threads: worker threads (0: one per core).
 ///     fit_budget: evaluations of the recordings fit of ``li2012.fig9_fit`` (default 60, or
 ///         20 when ``quick``).
-///     recordings: directory of the shared BDS subset (``BDSinfoCOP-subset.tsv`` and its
-///         trials; the eyes-open, firm-surface trials are used, grouped by subject). When it
-///         does not exist the study runs without recordings and a ``UserWarning`` says so;
-///         ``None`` runs without them, silently. Either way the claims set against
-///         recordings are then not testable.
+///     recordings: directory of a BDS subset (``BDSinfoCOP-subset.tsv`` and its trials; the
+///         eyes-open, firm-surface trials are used, grouped by subject). ``None``: the bundled
+///         ``data/bds`` of the repository (10 young adults; ``$POSTURE_BDS_DIR``, else
+///         ``bds/`` in ``$POSTURE_DATA_DIR``, else the checkout the wheel was built from).
+///         When the directory does not exist the study runs without recordings, the claims
+///         set against them are not testable, and a ``UserWarning`` says where it looked.
 ///     thresholds: ``{name: value}`` overriding verdict thresholds (``magnitude_factor``,
 ///         ``exceed_ratio``, ``stand_fraction``, ``two_region_fraction``,
 ///         ``sdf_match_factor``, ``strategy_growth``, ``realdata_factor``, ``pole_rel_tol``,
@@ -91,9 +89,9 @@ const DEFAULT_RECORDINGS: &str = "../shared/data/bds";
 ///     KeyboardInterrupt: Ctrl-C (the study stops; nothing is written).
 #[pyfunction]
 #[pyo3(signature = (out_dir=None, *, paper="all", seeds=None, quick=false, threads=0,
-                    fit_budget=None, recordings=Some(PathBuf::from(DEFAULT_RECORDINGS)),
+                    fit_budget=None, recordings=None,
                     thresholds=None, claims=None),
-       text_signature = "(out_dir=None, *, paper='all', seeds=None, quick=False, threads=0, fit_budget=None, recordings='../shared/data/bds', thresholds=None, claims=None)")]
+       text_signature = "(out_dir=None, *, paper='all', seeds=None, quick=False, threads=0, fit_budget=None, recordings=None, thresholds=None, claims=None)")]
 #[allow(clippy::too_many_arguments)]
 pub fn reproduce<'py>(
     py: Python<'py>,
@@ -133,15 +131,24 @@ pub fn reproduce<'py>(
             || (all && settings.wants("realdata.default_scenario"))
     };
     let mut no_recordings: Option<String> = None;
-    let subjects = match recordings.filter(|_| uses_recordings) {
+    // The given directory, or the bundled one and how it was found.
+    let (dir, origin) = match recordings {
+        Some(d) => (d, None),
+        None => {
+            let found = posture_io::data::locate_bds();
+            (found.dir, Some(found.origin))
+        }
+    };
+    let subjects = match uses_recordings.then_some(dir) {
         Some(dir) if dir.exists() => {
             posture_io::forceplate::load_bds_subjects(&dir, "Open", "Firm")
                 .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?
         }
         Some(dir) => {
+            let looked = posture_io::data::where_looked(&dir, origin.as_deref());
             let msg = format!(
-                "recordings directory {} does not exist: running without recordings (the claims set against them are not testable)",
-                dir.display()
+                "{looked}: running without recordings (the claims set against them are not testable); {}",
+                posture_io::data::DATA_HINT
             );
             PyErr::warn(
                 py,

@@ -1,4 +1,4 @@
-"""posture.analyze on the shared BDS trials against the data set authors' published values."""
+"""posture.analyze on the bundled BDS trials against the data set authors' published values."""
 
 from __future__ import annotations
 
@@ -14,25 +14,22 @@ import posture
 REPO_ROOT = Path(__file__).resolve().parents[3]
 
 
-def _bds_dir() -> Path | None:
+def _bds_dir() -> Path:
+    """The bundled BDS subset (``$POSTURE_BDS_DIR``, else the repository's ``data/bds``), as
+    ``posture_io::data`` finds it; the tests that read it fail without it, never skip."""
     env = os.environ.get("POSTURE_BDS_DIR")
-    candidates = [Path(env)] if env else []
-    candidates += [REPO_ROOT.parent / "shared/data/bds", REPO_ROOT / "shared/data/bds"]
-    for d in candidates:
-        if (d / "BDSinfoCOP-subset.tsv").is_file():
-            return d
-    return None
+    return Path(env) if env else REPO_ROOT / "data" / "bds"
 
 
 BDS = _bds_dir()
-needs_bds = pytest.mark.skipif(BDS is None, reason="shared/data/bds not found")
 
 
-@needs_bds
 def test_analyze_reproduces_published_values():
     with open(BDS / "BDSinfoCOP-subset.tsv", newline="") as f:
         rows = list(csv.DictReader(f, delimiter="\t"))
-    assert len(rows) == 24
+    # The ten young adults of data/bds, 4 conditions x 3 trials.
+    assert len(rows) == 120
+    assert len({row["Subject"] for row in rows}) == 10
     for row in rows:
         a = posture.analyze(str(BDS / f"{row['Trial']}.txt"))
         assert a["n"] == 6000
@@ -49,7 +46,6 @@ def test_analyze_reproduces_published_values():
         }
 
 
-@needs_bds
 def test_analyze_arrays_equal_the_file():
     path = BDS / "BDS00001.txt"
     data = np.loadtxt(path, skiprows=1)
@@ -77,12 +73,11 @@ def test_analyze_c3d_force_platforms(tmp_path):
     # Written from BDS trials by scripts/make_c3d_fixtures.py (type 2; type 2 + type 4).
     one = posture.analyze(C3D_FIXTURES / "bds00001_type2.c3d")
     assert one["n"] == 6000 and one["rate_hz"] == pytest.approx(100.0)
-    if BDS is not None:
-        bds = posture.analyze(BDS / "BDS00001.txt")
-        # posture-io's C3D_VS_BDS_REL_TOL: float32 channels and 6 printed decimals.
-        assert one["cop"] == pytest.approx(bds["cop"], rel=1e-5)
-        assert one["ap"] == pytest.approx(bds["ap"], rel=1e-5)
-        assert one["sdf_ap"] == pytest.approx(bds["sdf_ap"], rel=1e-5)
+    bds = posture.analyze(BDS / "BDS00001.txt")
+    # posture-io's C3D_VS_BDS_REL_TOL: float32 channels and 6 printed decimals.
+    assert one["cop"] == pytest.approx(bds["cop"], rel=1e-5)
+    assert one["ap"] == pytest.approx(bds["ap"], rel=1e-5)
+    assert one["sdf_ap"] == pytest.approx(bds["sdf_ap"], rel=1e-5)
     two = C3D_FIXTURES / "bds_two_plates_type4.c3d"
     p1 = posture.analyze(str(two), plate=1)
     p2 = posture.analyze(two, plate=2, format="c3d")

@@ -7,7 +7,7 @@ import pytest
 
 import posture
 
-from test_analyze import BDS, needs_bds
+from test_analyze import BDS
 
 KEYS = {
     "params", "objective", "objective_terms", "search_objective", "search_tolerance",
@@ -21,7 +21,6 @@ def _lqr_torque() -> posture.Scenario:
     return posture.Scenario(controller="lqr", noise_input="torque", noise=0.002, noise_tau=3.0)
 
 
-@needs_bds
 def test_fit_of_a_bds_trial_has_the_cli_keys_and_a_runnable_scenario():
     r = posture.fit([BDS / "BDS00001.txt"], _lqr_torque(), params=["q", "noise"], seeds=2, budget=6)
     assert set(r) == KEYS

@@ -17,7 +17,7 @@ import pytest
 
 import posture
 
-from test_analyze import BDS, REPO_ROOT, needs_bds
+from test_analyze import BDS, REPO_ROOT
 from test_hostile import _interrupted
 
 SCHEMA_PATH = REPO_ROOT / "schemas" / "reproduce.schema.json"
@@ -165,13 +165,34 @@ def test_missing_recordings_warn_and_the_report_says_why(tmp_path):
         )
     assert "No recordings were read" in (tmp_path / "report" / "report.md").read_text()
     jsonschema.validate(_results(r), _schema())
-    # None: no recordings, no warning.
+    # A selection that uses no recordings reads none: no warning.
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        posture.reproduce(paper="mihelj2003", quick=True, seeds=2, recordings=None)
+        posture.reproduce(paper="mihelj2003", quick=True, seeds=2, recordings=tmp_path / "no-such-bds")
 
 
-@needs_bds
+def test_the_default_recordings_are_the_bundled_data_from_any_directory(tmp_path, monkeypatch):
+    # Outside the checkout, no environment variables: recordings=None is the repository's
+    # data/bds, found from where the wheel was built; its ten subjects, pooled and each.
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("POSTURE_BDS_DIR", raising=False)
+    monkeypatch.delenv("POSTURE_DATA_DIR", raising=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = posture.reproduce(claims=["realdata.default_scenario"], quick=True, seeds=2)
+    [c] = r["claims"]
+    assert c["verdict"] != "not_testable", c
+    labels = [k["label"] for k in c["conditions"]]
+    assert len(labels) == 11, labels
+    assert "all subjects pooled (30 trials)" in labels[0], labels
+    assert os.listdir(tmp_path) == []
+    # A data root without bds/: the warning says where it looked and how to point at the data.
+    monkeypatch.setenv("POSTURE_DATA_DIR", str(tmp_path / "no-data"))
+    with pytest.warns(UserWarning, match=r"no-data.bds.*POSTURE_DATA_DIR.*recordings=DIR"):
+        r = posture.reproduce(claims=["realdata.default_scenario"], quick=True, seeds=2)
+    assert r["claims"][0]["verdict"] == "not_testable"
+
+
 def test_bad_recordings_are_a_value_error_naming_the_file(tmp_path):
     broken = tmp_path / "broken"
     broken.mkdir()
@@ -186,8 +207,6 @@ def test_claims_selects_the_claims_run():
 
 
 def test_the_gil_is_released_while_the_study_runs():
-    if _claimless():
-        pytest.skip("the study has no claims yet: it ends at once")
     done: list[dict] = []
     t = threading.Thread(target=lambda: done.append(posture.reproduce(**SMALL)))
     ticks = 0
@@ -204,14 +223,7 @@ def test_the_gil_is_released_while_the_study_runs():
     assert ticks > 0.2 * elapsed * 1000, (ticks, elapsed)
 
 
-def _claimless() -> bool:
-    """Whether the study has no claims yet (the claims modules are written separately)."""
-    return not posture.reproduce(paper="mihelj2003", quick=True, seeds=2, recordings=None)["claims"]
-
-
 def test_thresholds_move_verdicts():
-    if _claimless():
-        pytest.skip("the study has no claims yet")
     lenient = dict(
         magnitude_factor=1e9, sdf_match_factor=1e9, realdata_factor=1e9, pole_rel_tol=1e9,
         pole_move_tol=1e9, exceed_ratio=1e-9, lead_min_s=1e-9, stand_fraction=0.0,
@@ -232,8 +244,6 @@ def test_thresholds_move_verdicts():
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
 def test_ctrl_c_is_a_keyboard_interrupt_and_writes_nothing(tmp_path):
-    if _claimless():
-        pytest.skip("the study has no claims yet: it ends before Ctrl-C could reach it")
     out = tmp_path / "report"
     code = f"""
 import os, sys
@@ -254,12 +264,8 @@ sys.exit(0)
     assert not out.exists()
 
 
-@needs_bds
 def test_every_claim_of_the_issue_is_present_with_a_verdict(tmp_path):
-    """Needs the claims modules of posture-sim (skipped while the study has none)."""
     r = posture.reproduce(tmp_path / "report", paper="all", quick=True, seeds=2, recordings=BDS)
-    if not r["claims"]:
-        pytest.skip("the study has no claims yet")
     jsonschema.validate(_results(r), _schema())
     ids = [c["id"] for c in r["claims"]]
     missing = [i for i in ISSUE_CLAIM_IDS if i not in ids]

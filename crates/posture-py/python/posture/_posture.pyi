@@ -439,14 +439,15 @@ def reproduce(
     quick: bool = False,
     threads: int = 0,
     fit_budget: int | None = None,
-    recordings: str | os.PathLike[str] | None = "../shared/data/bds",
+    recordings: str | os.PathLike[str] | None = None,
     thresholds: Mapping[str, float] | None = None,
     claims: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Every claim of both papers with our number, its 95% interval and a verdict
     (``posture-cli reproduce``): the content of ``results.json`` (``claims``, ``runs``,
     ``wall_s``, ...), plus ``files`` (``html``, ``markdown``, ``json``, ``figures``) when
-    ``out_dir`` is given; the report is then written there (complete or not at all). A
+    ``out_dir`` is given; the report is then written there (complete or not at all).
+    ``recordings=None`` reads the bundled ``data/bds`` (``$POSTURE_BDS_DIR`` overrides it); a
     missing ``recordings`` directory gives a ``UserWarning`` and a run without recordings."""
 
 def sdf(cop_m: _ArrayLike, dt: float, max_lag: float = 10.0) -> tuple[_F64, _F64]:
