@@ -5,12 +5,12 @@
 # controller, so the ratio (fit time / evaluation time) is the number of evaluations' worth
 # of work the fit cost, whatever the machine.
 #
-#   scripts/bench_fit.sh [TRIAL]      (default: ../shared/data/bds/BDS00001.txt)
+#   scripts/bench_fit.sh [TRIAL]      (default: the bundled data/bds/BDS00001.txt)
 #
 # Run it on an idle machine: other builds or runs on the same cores change every time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-trial=${1:-../shared/data/bds/BDS00001.txt}
+trial=${1:-data/bds/BDS00001.txt}
 cargo build --release -q -p posture-cli
 bin=target/release/posture-cli
 now() { date +%s.%N; }

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Write the C3D force-platform fixtures of posture-io's tests from shared BDS trials.
+"""Write the C3D force-platform fixtures of posture-io's tests from bundled BDS trials.
 
     python scripts/make_c3d_fixtures.py [BDS_DIR] [OUT_DIR]
 
-BDS_DIR defaults to ../shared/data/bds (beside the repository), OUT_DIR to
+BDS_DIR defaults to the repository's data/bds, OUT_DIR to
 crates/posture-io/tests/fixtures/c3d. Needs numpy and ezc3d (`pip install ezc3d`).
 
 The BDS files give forces (N) and moments (N m) about the centre of the plate's surface in
@@ -35,7 +35,7 @@ import ezc3d
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
-BDS_DIR = Path(sys.argv[1]) if len(sys.argv) > 1 else REPO.parent / "shared" / "data" / "bds"
+BDS_DIR = Path(sys.argv[1]) if len(sys.argv) > 1 else REPO / "data" / "bds"
 OUT_DIR = Path(sys.argv[2]) if len(sys.argv) > 2 else REPO / "crates/posture-io/tests/fixtures/c3d"
 
 # Plate surface half sizes, mm (an AMTI OR6-size plate, 464 x 508 mm); x is AP.

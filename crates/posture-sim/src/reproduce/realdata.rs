@@ -219,7 +219,7 @@ fn default_scenario(
     let statement = "The default scenario (`posture-cli simulate` with no flags: the fitted young \
         adult, winter body, LQR q = 0.02 with 0.4 s muscle activation, band-limited motor noise, \
         0.1 s delays each way) sways like \
-        the shared recordings of two young adults (eyes open, firm surface): AP RMS, mean speed, \
+        the bundled recordings of young adults (`data/bds`, eyes open, firm surface): AP RMS, mean speed, \
         mean frequency, the SDF's critical point, and the joint-angle SDs. Ours: the AP RMS, mm.";
     if ctx.recordings.is_empty() {
         return Ok(without_recordings(
