@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use posture::io::forceplate::read_bds;
-use posture::sim::fit::RecordedTrial;
+use posture::study::fit::RecordedTrial;
 
 /// Where the bundled BDS subset is (`posture_io::data::find_bds_dir`: the repository's
 /// `data/bds`, or `$POSTURE_BDS_DIR`). Panics, saying where it looked, when it is not there:

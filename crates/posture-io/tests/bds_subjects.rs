@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use posture_io::forceplate::{
     load_bds_subjects, read_bds, ForcePlateError, BDS_INFO_FILE, BDS_SURFACES, BDS_VISIONS,
 };
-use posture_sim::reproduce::RecordedSubject;
+use posture_study::reproduce::RecordedSubject;
 
 /// The subjects of the bundled subset in the table's order: label (age in completed years),
 /// and their eyes-open, firm-surface trials.

@@ -1,5 +1,5 @@
 //! `posture-cli reproduce`: every claim of both papers, our number with its 95% interval, and
-//! a verdict (the study is `posture_sim::reproduce`, the recordings loader and the report
+//! a verdict (the study is `posture_study::reproduce`, the recordings loader and the report
 //! writer are posture-io's); prints a table of the claims and writes the report directory.
 
 use std::fmt::Write as _;
@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use posture_io::atomic::{StagedDir, REPORT_DIR_ENTRIES};
-use posture_sim::reproduce::{
+use posture_study::reproduce::{
     reproduce, PaperSelection, RecordedSubject, ReproReport, ReproSettings, Thresholds,
 };
 
@@ -85,7 +85,7 @@ pub struct ReproduceArgs {
     /// A verdict threshold NAME=VALUE (repeatable): magnitude_factor, exceed_ratio,
     /// stand_fraction, two_region_fraction, sdf_match_factor, strategy_growth,
     /// realdata_factor, pole_rel_tol, pole_move_tol, lead_min_s (documented in
-    /// posture_sim::reproduce::Thresholds).
+    /// posture_study::reproduce::Thresholds).
     #[arg(long = "threshold", value_name = "NAME=VALUE")]
     pub thresholds: Vec<String>,
     /// Only this claim (repeatable; an id such as li2012.fig9_fit, of the selected --paper).
@@ -188,7 +188,7 @@ fn recordings(dir: Option<&Path>) -> anyhow::Result<(Vec<RecordedSubject>, Optio
             &mut std::io::stderr(),
             format!(
                 "warning: {}: running without recordings (the claims set against them are not testable); {}\n",
-                crate::output::printable(&looked),
+                crate::console::printable(&looked),
                 posture_io::data::DATA_HINT
             )
             .as_bytes(),
@@ -228,7 +228,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
     } else {
         (Vec::new(), None)
     };
-    let bar = crate::output::progress_bar(
+    let bar = crate::console::progress_bar(
         0,
         "{bar:40} {pos}/{len} runs and claims  {elapsed_precise} (eta {eta})",
     );
@@ -292,7 +292,7 @@ pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
 }
 
 /// `ours [ci95_low, ci95_high]` with four significant digits, or `-`.
-fn ours(e: Option<&posture_sim::reproduce::Estimate>) -> String {
+fn ours(e: Option<&posture_study::reproduce::Estimate>) -> String {
     match e {
         None => "-".into(),
         Some(e) if e.n <= 1 => sig(e.mean),
@@ -346,7 +346,7 @@ fn table(r: &ReproReport, written: &[PathBuf], wall_s: f64) -> String {
             let _ = writeln!(
                 s,
                 "{:<w$}  {:<14}  {}",
-                crate::output::printable(&c.id),
+                crate::console::printable(&c.id),
                 c.verdict.name(),
                 ours(c.ours.as_ref())
             );
