@@ -121,7 +121,7 @@ fn summary(steps: usize, truncated: bool) -> RunSummary {
         },
         sdf_curve: None,
         solver: SolverStats {
-            controller: "nqr".into(),
+            controller: ControllerKind::Nqr,
             newton_iterations_mean: 2.0,
             fallbacks: 1,
             time_per_step_us: 0.0,

@@ -13,9 +13,11 @@
 //!    nonlinear one). The initial rates, if any, start at `t = 0` (a push). This makes the
 //!    history consistent with the dynamics, so that with long delays the body does not fall
 //!    unobserved during the first loop delay.
-//! 2. The estimator turns `y(k)` and the commands it knows into `x̂(k + n_a | k)`.
-//! 3. The controller issues `u_c(k)` for that state; it will act at step `k + n_a`.
-//! 4. The torque acting during step `k` is `u(k) = u_c(k - n_a)` (zero for `k < n_a`), plus the
+//! 2. The scenario's [`LoopController`] (built by the one registry,
+//!    [`crate::controllers::build`]) turns `y(k)` and the commands it knows into its
+//!    estimate, `x̂(k + n_a | k)` for state feedback on a prediction,
+//! 3. and issues `u_c(k)` for it; it will act at step `k + n_a`.
+//! 4. The torque acting during step `k` is `u(k) = u_c(k - n_a)` (`u_hold` for `k < n_a`), plus the
 //!    torque noise when the process noise enters as torque, plus the `ankle` and `hip`
 //!    perturbations active at step `k` ([`crate::perturbation`]; the controller is not told).
 //!    A `platform` perturbation (support-surface acceleration `a`, held over the step) adds the
@@ -42,12 +44,18 @@
 //! [`Recorder`] (streamed); for the summary metrics the loop keeps five `f64` columns
 //! (two angles, two torques, the COP), 40 bytes per step.
 //!
+//! The plant (the crate's `plant` module) advances through one function, with or without muscles
+//! and platform motion; the loop itself is a state struct with three parts: setup, one
+//! step, and the summary.
+//!
 //! Determinism: all randomness comes from one `ChaCha8Rng` seeded with the scenario's seed,
-//! drawn in a fixed order (process noise, then sensor noise, each step), so the same scenario
-//! gives a bit-identical trajectory. Only the measured solver times differ between runs.
+//! drawn in a fixed order (with torque noise, its stationary start, two draws; then each
+//! step the four sensor draws, the ankle-torque sensor's draw for a controller that
+//! measures it, the four state-noise draws, and after the plant advances the torque noise's
+//! two innovation draws), so the same scenario gives a bit-identical trajectory. Only the
+//! measured solver times differ between runs.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 use rand::SeedableRng;
@@ -55,16 +63,14 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use posture_model::{
-    cop, DelayLine, DelaySteps, DiscreteModel, LinearModel, NonlinearPlant, Units,
-};
+use posture_model::{DelayLine, DiscreteModel, Units};
 
+use crate::controllers::{Held, LoopController, Measurement};
 use crate::error::{Result, SimError};
-use crate::scenario::{BaseOfSupport, EstimatorKind, NoiseInput, PlantKind, Scenario};
+use crate::plant::Plant;
+use crate::scenario::{NoiseInput, Scenario};
 use crate::summary::{Columns, FallKind, SolverAccumulator};
 pub use crate::summary::{Metrics, RunSummary, SolverStats};
-use posture_mpc::kalman::{KalmanNoise, KalmanPredictor};
-use posture_mpc::ColoredKalmanPredictor;
 use posture_mpc::ControlStatus;
 
 /// Beyond this angle (rad, about 11.5°) the linearization is reported as no longer meaningful.
@@ -186,87 +192,12 @@ impl<R: Recorder + ?Sized> Recorder for &mut R {
     }
 }
 
-/// The delay-compensating estimators.
-enum Estimator {
-    /// `x̂(k - n_s) = y(k)`, then the exact predictor.
-    Exact(Box<ExactPredictor>),
-    /// Kalman filter for `x(k - n_s)`, then the exact predictor.
-    Kalman(Box<KalmanPredictor>),
-    /// Kalman filter for `x(k - n_s)` and the band-limited torque noise, then the predictor.
-    Colored(Box<ColoredKalmanPredictor>),
-}
-
-/// The exact delay predictor with a torque history ring of fixed size `n_s + n_a`.
-struct ExactPredictor {
-    model: DiscreteModel,
-    delays: DelaySteps,
-    history: DelayLine<Vector2<f64>>,
-}
-
-impl ExactPredictor {
-    fn update(&mut self, y: &Vector4<f64>) -> Result<Vector4<f64>> {
-        Ok(self.delays.predict_line(&self.model, y, &self.history)?)
-    }
-    fn push(&mut self, u: &Vector2<f64>) {
-        self.history.push(*u);
-    }
-}
-
-impl Estimator {
-    fn update(&mut self, y: &Vector4<f64>) -> Result<Vector4<f64>> {
-        match self {
-            Estimator::Exact(p) => p.update(y),
-            Estimator::Kalman(k) => Ok(k.predict_from(y)?),
-            Estimator::Colored(k) => Ok(k.predict_from(y)),
-        }
-    }
-    fn commanded(&mut self, u: &Vector2<f64>) {
-        match self {
-            Estimator::Exact(p) => p.push(u),
-            Estimator::Kalman(k) => k.commanded(u),
-            Estimator::Colored(k) => k.commanded(u),
-        }
-    }
-}
-
-/// The controller of a run: state feedback on the estimator's prediction, or the LQG on
-/// the outputs (with its own observer; the plant then applies the muscle activation).
-enum Control {
-    /// State feedback on the estimator's prediction.
-    Feedback(Box<dyn posture_mpc::Controller>, Estimator),
-    Lqg(Box<crate::lqg::LqgLoop>),
-    /// The LQR with muscle activation (`controller.activation`), with its own predictor.
-    Activated(Box<crate::muscle::ActivatedLqrLoop>),
-}
-
-impl Control {
-    /// The plant's muscles, when it has them.
-    fn muscles(&mut self) -> Option<&mut crate::muscle::Muscles> {
-        match self {
-            Control::Feedback(..) => None,
-            Control::Lqg(l) => Some(&mut l.muscles),
-            Control::Activated(l) => Some(&mut l.muscles),
-        }
-    }
-}
-
-/// The plant being simulated.
-enum Plant {
-    Linear,
-    Nonlinear(NonlinearPlant),
-}
-
 /// The dimensionless discrete model of a scenario (`dt` in units of `β`).
 pub fn discrete_model(scenario: &Scenario) -> Result<(DiscreteModel, Units)> {
     Ok(DiscreteModel::dimensionless(
         &scenario.body,
         scenario.timing.dt_s,
     )?)
-}
-
-/// The continuous-time dimensionless linear model of a scenario's body.
-fn continuous_nd(scenario: &Scenario, units: &Units) -> Result<LinearModel> {
-    Ok(LinearModel::linearize(&scenario.body)?.nondimensional(units)?)
 }
 
 /// Run a scenario to the end, streaming every step to `recorder`. `stop`, when set from
@@ -276,311 +207,38 @@ pub fn run(
     recorder: &mut dyn Recorder,
     stop: Option<&AtomicBool>,
 ) -> Result<RunSummary> {
-    scenario.validate()?;
-    let (model, units) = discrete_model(scenario)?;
-    let delays = scenario.delays()?;
-    let lqg = scenario.controller.kind == crate::scenario::ControllerKind::Lqg;
-    let activated = scenario.controller.activation && !lqg;
-    let body = &scenario.body;
-    let plant = match scenario.plant.kind {
-        PlantKind::Linear => Plant::Linear,
-        PlantKind::Nonlinear => {
-            let substeps = (scenario.timing.dt_s / MAX_RK4_SUBSTEP_S).ceil() as usize;
-            Plant::Nonlinear(NonlinearPlant::new(
-                body.clone(),
-                scenario.timing.dt_s,
-                substeps,
-            ))
-        }
-    };
-    let sigma = scenario.state_noise_per_step();
-    let torque_noise = scenario.noise.input == NoiseInput::Torque;
-    let torque_ar = crate::noise::torque_ar(scenario.noise.tau_s, scenario.timing.dt_s);
-    let torque_innovation = crate::noise::torque_innovation_sigma(
-        scenario.noise.sigma,
-        scenario.noise.tau_s,
-        scenario.timing.dt_s,
-    );
-    let n = scenario.steps();
-    let x0 = units.state_to_nd(&Vector4::from(scenario.initial_state));
-    let mut x = x0;
-    let x_hist = Vector4::new(x0[0], x0[1], 0.0, 0.0);
-    let q0 = Vector2::new(x0[0], x0[1]);
-    let u_hold = match &plant {
-        Plant::Linear => continuous_nd(scenario, &units)?.holding_input(&q0)?,
-        Plant::Nonlinear(_) => {
-            units.input_to_nd(&posture_model::dynamics::holding_torque(body, &q0))
-        }
-    };
-    // The LQG (controller.kind = "lqg") runs on the outputs with its own observer, the LQR
-    // with activation on its own eight-state predictor, and the plant applies their muscles
-    // (crate::muscle); only state feedback uses the estimators above.
-    let mut control = if lqg {
-        Control::Lqg(Box::new(crate::lqg::LqgLoop::new(
-            scenario, &model, &units, q0, u_hold,
-        )?))
-    } else if activated {
-        Control::Activated(Box::new(crate::muscle::ActivatedLqrLoop::new(
-            scenario, &model, &units, x_hist, u_hold,
-        )?))
-    } else {
-        let controller = crate::controllers::build(scenario, &model)?;
-        let mut estimator = estimator(scenario, &model, delays)?;
-        // The estimator knows the held history.
-        match &mut estimator {
-            Estimator::Kalman(k) => **k = (**k).clone().with_initial_estimate(x_hist),
-            Estimator::Colored(k) => **k = (**k).clone().with_initial_estimate(x_hist),
-            Estimator::Exact(_) => {}
-        }
-        for _ in 0..=delays.n_s + delays.n_a {
-            estimator.commanded(&u_hold);
-        }
-        Control::Feedback(controller, estimator)
-    };
-    // Ring of true states for the sensory delay (x(k - n_s) .. x(k - 1)).
-    let mut past_states = DelayLine::new(delays.n_s, x_hist);
-    // Ring of commands for the motor delay (u_c(k - n_a) .. u_c(k - 1)).
-    let mut pending = DelayLine::new(delays.n_a, u_hold);
-    let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
-    // The torque noise starts in its stationary distribution.
-    let mut eta = Vector2::zeros();
-    if torque_noise && scenario.noise.sigma > 0.0 {
-        eta = Vector2::new(normal(&mut rng), normal(&mut rng)) * scenario.noise.sigma;
-    }
-
-    // Perturbations: none in a default scenario, and then none of this runs, so that runs
-    // without perturbations are bit-identical to runs before perturbations existed.
-    let perturbations = &scenario.perturbation;
-    let perturbed = !perturbations.is_empty();
-    let platform_cop = if perturbed {
-        posture_model::platform::cop_platform_coefficient(body)
-    } else {
-        0.0
-    };
-    let mut cols = Columns::with_capacity(n);
-    let mut summary_solver = SolverAccumulator::default();
-    let mut fell: Option<Fall> = None;
-    let mut left_small = None;
+    let mut state = LoopState::setup(scenario)?;
     let mut truncated = false;
-    let mut steps = 0usize;
-
-    for k in 0..n {
+    for k in 0..scenario.steps() {
         if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
             truncated = true;
             break;
         }
-        let t = k as f64 * scenario.timing.dt_s;
-        // 1. Delayed measurement.
-        let delayed = past_states.oldest_or(x);
-        let mut w = [0.0; 4];
-        if scenario.noise.sensor_sigma > 0.0 {
-            for wi in &mut w {
-                *wi = scenario.noise.sensor_sigma * normal(&mut rng);
-            }
-        }
-        let y = delayed + Vector4::from(w);
-        // 2-3. Estimate and command.
-        let (x_hat, u_c, status) = match &mut control {
-            Control::Feedback(controller, estimator) => {
-                let x_hat = estimator.update(&y)?;
-                let t0 = Instant::now();
-                let (u_c, mut status) = controller.command(&x_hat)?;
-                status.time_s = t0.elapsed().as_secs_f64();
-                estimator.commanded(&u_c);
-                (x_hat, u_c, status)
-            }
-            Control::Lqg(l) => {
-                // The ankle-torque sensor's noise, drawn after the four state sensors'.
-                let w_torque = if scenario.noise.sensor_sigma > 0.0 {
-                    scenario.noise.sensor_sigma * normal(&mut rng)
-                } else {
-                    0.0
-                };
-                let t0 = Instant::now();
-                let (x_hat, u_c) = l.command(&y, w_torque);
-                (x_hat, u_c, ControlStatus::lqr(t0.elapsed().as_secs_f64()))
-            }
-            Control::Activated(l) => {
-                let t0 = Instant::now();
-                let (x_hat, u_c) = l.command(&y);
-                (x_hat, u_c, ControlStatus::lqr(t0.elapsed().as_secs_f64()))
-            }
-        };
-        summary_solver.add(&status);
-        // 4. Acting torque.
-        let mut u = pending.push(u_c);
-        let mut v = [0.0; 4];
-        match scenario.noise.input {
-            NoiseInput::State => {
-                if sigma > 0.0 {
-                    for vi in &mut v {
-                        *vi = sigma * normal(&mut rng);
-                    }
-                }
-            }
-            NoiseInput::Torque => {
-                v[0] = eta[0];
-                v[1] = eta[1];
-                u += eta;
-            }
-        }
-        if let Some(m) = control.muscles() {
-            // The delayed command (plus the motor noise on it) drives the activation; the
-            // muscles' torque acts now.
-            u = m.activation(u);
-        }
-        let mut platform_a = 0.0;
-        if perturbed {
-            let pv = crate::perturbation::values_at(perturbations, t, scenario.timing.dt_s);
-            if pv[0] != 0.0 || pv[1] != 0.0 {
-                u += units.input_to_nd(&Vector2::new(pv[0], pv[1]));
-            }
-            platform_a = pv[2];
-        }
-        // 5. COP, record, advance.
-        let x_si = units.state_from_nd(&x);
-        let u_si = units.input_from_nd(&u);
-        let mut cop_lin = units.cop_from_nd(model.cop_equilibrium + model.cop_deviation(&x, &u));
-        if platform_a != 0.0 {
-            cop_lin += platform_cop * platform_a;
-        }
-        let cop_plant = match &plant {
-            Plant::Linear => cop_lin,
-            Plant::Nonlinear(_) if platform_a != 0.0 => {
-                posture_model::platform::cop_foot_balance(body, &x_si, &u_si, platform_a)
-            }
-            Plant::Nonlinear(_) => cop::cop_foot_balance(body, &x_si, &u_si),
-        };
-        let record = StepRecord {
-            k,
-            t_s: t,
-            state: x_si.into(),
-            estimate: units.state_from_nd(&x_hat).into(),
-            measurement: units.state_from_nd(&y).into(),
-            command: units.input_from_nd(&u_c).into(),
-            torque: u_si.into(),
-            cop_m: cop_plant,
-            cop_linear_m: cop_lin,
-            process_noise: v,
-            sensor_noise: w,
-            status,
-        };
-        recorder.record(&record).map_err(SimError::Recorder)?;
-        steps += 1;
-        if let Plant::Linear = &plant {
-            if left_small.is_none()
-                && (x[0].abs() > SMALL_ANGLE_LIMIT_RAD || x[1].abs() > SMALL_ANGLE_LIMIT_RAD)
-            {
-                left_small = Some(t);
-            }
-        }
-        fell = fall_check(scenario, &plant, &x, &x_si, cop_plant).map(|(kind, why)| Fall {
-            at_s: t,
-            kind,
-            reason: why,
-        });
-        if fell.is_none() {
-            cols.push(&x_si, &u_si, cop_plant);
-        }
-        if fell.is_some() {
+        if !state.step(k, recorder)? {
             break;
         }
-        past_states.push(x);
-        if let Control::Lqg(l) = &mut control {
-            l.record_activation();
-        }
-        x = match (&plant, control.muscles()) {
-            (Plant::Linear, Some(m)) if platform_a != 0.0 => {
-                let u_eq = posture_model::platform::equivalent_torque(body, platform_a);
-                m.step_linear(&x, &(u + units.input_to_nd(&u_eq)))
-            }
-            (Plant::Linear, Some(m)) => m.step_linear(&x, &u),
-            (Plant::Nonlinear(p), Some(m)) => {
-                units.state_to_nd(&m.step_nonlinear(p, &units, &x_si, &u_si, platform_a))
-            }
-            (Plant::Linear, _) if platform_a != 0.0 => {
-                let u_eq = posture_model::platform::equivalent_torque(body, platform_a);
-                model.step(&x, &(u + units.input_to_nd(&u_eq)))
-            }
-            (Plant::Linear, _) => model.step(&x, &u),
-            (Plant::Nonlinear(p), _) if platform_a != 0.0 => {
-                units.state_to_nd(&p.step_on_platform(&x_si, &u_si, platform_a))
-            }
-            (Plant::Nonlinear(p), _) => units.state_to_nd(&p.step(&x_si, &u_si)),
-        };
-        if torque_noise {
-            if torque_innovation > 0.0 {
-                let xi = Vector2::new(normal(&mut rng), normal(&mut rng));
-                eta = eta * torque_ar + xi * torque_innovation;
-            }
-        } else {
-            x += Vector4::from(v);
-        }
     }
-
-    let (metrics, sdf_curve) = cols.metrics(scenario.timing.dt_s)?;
-    let response = if perturbed {
-        Some(cols.responses(perturbations, body.cop_equilibrium(), scenario.timing.dt_s))
-    } else {
-        None
-    };
-    let floor = crate::floor::predictability_floor(scenario)?;
-    let verdict = match &fell {
-        Some(f) if floor.max_deg() > SMALL_ANGLE_LIMIT_RAD.to_degrees() => {
-            let st = crate::floor::standable(scenario)?;
-            Some(crate::summary::unstandable_sentence(&floor, &st, f.kind))
-        }
-        _ => None,
-    };
-    Ok(RunSummary {
-        steps,
-        fell: fell.is_some(),
-        fell_at_s: fell.as_ref().map(|f| f.at_s),
-        fall_kind: fell.as_ref().map(|f| f.kind),
-        fall_reason: fell.map(|f| f.reason),
-        metrics_until_s: cols.len() as f64 * scenario.timing.dt_s,
-        predictability_floor_deg: floor,
-        floor_verdict: verdict,
-        base_of_support: scenario.plant.base_of_support,
-        left_small_angle_range_at_s: left_small,
-        truncated,
-        metrics,
-        sdf_curve,
-        solver: summary_solver.finish(match &control {
-            Control::Feedback(c, _) => c.name(),
-            Control::Lqg(_) => "lqg",
-            Control::Activated(_) => "lqr",
-        }),
-        response,
-    })
+    state.summary(truncated)
 }
 
-/// The delay-compensating estimator of a state-feedback run, started at rest.
-fn estimator(scenario: &Scenario, model: &DiscreteModel, delays: DelaySteps) -> Result<Estimator> {
-    Ok(match (scenario.estimator, scenario.noise.input) {
-        (EstimatorKind::Exact, _) => Estimator::Exact(Box::new(ExactPredictor {
-            model: *model,
-            delays,
-            history: DelayLine::new(delays.n_s + delays.n_a, Vector2::zeros()),
-        })),
-        (EstimatorKind::Kalman, NoiseInput::State) => {
-            let noise = KalmanNoise {
-                process_covariance: crate::noise::state_covariance(
-                    scenario.noise.sigma,
-                    scenario.timing.dt_s,
-                ),
-                riccati: scenario.controller.riccati,
-                ..KalmanNoise::state(0.0, scenario.noise.sensor_sigma)
-            };
-            Estimator::Kalman(Box::new(KalmanPredictor::new(model, delays, &noise)?))
-        }
-        (EstimatorKind::Kalman, NoiseInput::Torque) => {
-            let noise = crate::floor::noise_model(scenario);
-            Estimator::Colored(Box::new(ColoredKalmanPredictor::new(
-                model, delays, &noise,
-            )?))
-        }
-    })
+/// Run a scenario and keep the whole trajectory in memory.
+pub fn simulate(scenario: &Scenario) -> Result<(RunSummary, Trajectory)> {
+    let mut traj = Trajectory::default();
+    let summary = run(scenario, &mut traj, None)?;
+    Ok((summary, traj))
+}
+
+/// The process noise of a run: white on the four states, or band-limited joint torque.
+struct ProcessNoise {
+    input: NoiseInput,
+    /// Per-step standard deviation of the state noise.
+    sigma: f64,
+    /// The torque noise's AR(1) coefficient per step.
+    torque_ar: f64,
+    /// The torque noise's innovation standard deviation per step.
+    torque_innovation: f64,
+    /// The torque noise `η(k)`, `M g L`.
+    eta: Vector2<f64>,
 }
 
 /// A fall: when, which kind, why in words.
@@ -590,67 +248,251 @@ struct Fall {
     reason: String,
 }
 
-/// Whether the state or COP of this step is a fall (ARCHITECTURE.md section 7), and why.
-///
-/// Both plants: the COP leaving `[heel_x, toe_x]` is a `support` fall (unless the scenario
-/// ignores the base of support on the linear plant). The nonlinear plant also falls when an
-/// angle passes the body's joint limits (`angle`); the linear plant is stopped as `diverged`
-/// when an angle exceeds [`DIVERGENCE_LIMIT_RAD`] (or stops being finite).
-fn fall_check(
-    scenario: &Scenario,
-    plant: &Plant,
-    x_nd: &Vector4<f64>,
-    x_si: &Vector4<f64>,
-    cop: f64,
-) -> Option<(FallKind, String)> {
-    let body = &scenario.body;
-    let f = &body.foot;
-    let check_support = match plant {
-        Plant::Linear => scenario.plant.base_of_support == BaseOfSupport::Check,
-        Plant::Nonlinear(_) => true,
-    };
-    if let Plant::Linear = plant {
-        if !(x_nd[0].abs() <= DIVERGENCE_LIMIT_RAD && x_nd[1].abs() <= DIVERGENCE_LIMIT_RAD) {
-            return Some((
-                FallKind::Diverged,
-                format!("the linear model diverged (|angle| > {DIVERGENCE_LIMIT_RAD:.3} rad)"),
-            ));
-        }
-    }
-    if check_support && !(cop >= f.heel_x && cop <= f.toe_x) {
-        return Some((
-            FallKind::Support,
-            format!(
-                "COP = {:.1} mm left the base of support [{:.1}, {:.1}] mm",
-                1e3 * cop,
-                1e3 * f.heel_x,
-                1e3 * f.toe_x
-            ),
-        ));
-    }
-    if let Plant::Nonlinear(_) = plant {
-        let l = &body.limits;
-        if !(x_si[0] >= l.theta1_min && x_si[0] <= l.theta1_max) {
-            return Some((
-                FallKind::Angle,
-                format!("theta1 = {:.1} deg passed its limit", x_si[0].to_degrees()),
-            ));
-        }
-        if !(x_si[1] >= l.theta2_min && x_si[1] <= l.theta2_max) {
-            return Some((
-                FallKind::Angle,
-                format!("theta2 = {:.1} deg passed its limit", x_si[1].to_degrees()),
-            ));
-        }
-    }
-    None
+/// Everything a run carries from one step to the next (module docs).
+struct LoopState<'a> {
+    scenario: &'a Scenario,
+    units: Units,
+    plant: Plant,
+    controller: Box<dyn LoopController>,
+    rng: ChaCha8Rng,
+    noise: ProcessNoise,
+    /// The body's state `x(k)`, dimensionless.
+    x: Vector4<f64>,
+    /// Ring of true states for the sensory delay (`x(k - n_s) .. x(k - 1)`).
+    past_states: DelayLine<Vector4<f64>>,
+    /// Ring of the ankle activation for the torque sensor (plants with muscles), `n_s` long.
+    past_activation: Option<DelayLine<f64>>,
+    /// Ring of commands for the motor delay (`u_c(k - n_a) .. u_c(k - 1)`).
+    pending: DelayLine<Vector2<f64>>,
+    cols: Columns,
+    solver: SolverAccumulator,
+    fell: Option<Fall>,
+    left_small: Option<f64>,
+    steps: usize,
 }
 
-/// Run a scenario and keep the whole trajectory in memory.
-pub fn simulate(scenario: &Scenario) -> Result<(RunSummary, Trajectory)> {
-    let mut traj = Trajectory::default();
-    let summary = run(scenario, &mut traj, None)?;
-    Ok((summary, traj))
+impl<'a> LoopState<'a> {
+    /// Validate `scenario` and build its plant and controller from the held history (module
+    /// docs, step 1); draw the torque noise's stationary start.
+    fn setup(scenario: &'a Scenario) -> Result<Self> {
+        scenario.validate()?;
+        let (model, units) = discrete_model(scenario)?;
+        let delays = scenario.delays()?;
+        let x0 = units.state_to_nd(&Vector4::from(scenario.initial_state));
+        let x_hist = Vector4::new(x0[0], x0[1], 0.0, 0.0);
+        let plant = Plant::new(scenario, &model, &units, Vector2::new(x0[0], x0[1]))?;
+        let u_hold = plant.holding_input();
+        let held = Held { x_hist, u_hold };
+        let controller = crate::controllers::build(scenario, &model, &units, &held)?;
+        let past_activation = plant.activation().map(|a| DelayLine::new(delays.n_s, a[0]));
+        let n = &scenario.noise;
+        let dt = scenario.timing.dt_s;
+        let mut rng = ChaCha8Rng::seed_from_u64(scenario.seed);
+        // The torque noise starts in its stationary distribution.
+        let mut eta = Vector2::zeros();
+        if n.input == NoiseInput::Torque && n.sigma > 0.0 {
+            eta = Vector2::new(normal(&mut rng), normal(&mut rng)) * n.sigma;
+        }
+        let noise = ProcessNoise {
+            input: n.input,
+            sigma: scenario.state_noise_per_step(),
+            torque_ar: crate::noise::torque_ar(n.tau_s, dt),
+            torque_innovation: crate::noise::torque_innovation_sigma(n.sigma, n.tau_s, dt),
+            eta,
+        };
+        Ok(Self {
+            scenario,
+            units,
+            plant,
+            controller,
+            rng,
+            noise,
+            x: x0,
+            past_states: DelayLine::new(delays.n_s, x_hist),
+            past_activation,
+            pending: DelayLine::new(delays.n_a, u_hold),
+            cols: Columns::with_capacity(scenario.steps()),
+            solver: SolverAccumulator::default(),
+            fell: None,
+            left_small: None,
+            steps: 0,
+        })
+    }
+
+    /// Step `k` (module docs, steps 1-5); `false` when the body fell and the run ends.
+    fn step(&mut self, k: usize, recorder: &mut dyn Recorder) -> Result<bool> {
+        let t = k as f64 * self.scenario.timing.dt_s;
+        // 1. Delayed measurement.
+        let (measurement, w) = self.measure();
+        // 2-3. Estimate and command.
+        let decision = self.controller.step(&measurement)?;
+        self.solver.add(&decision.status);
+        // 4. Acting torque.
+        let (u, v, platform_a) = self.acting_torque(decision.command, t);
+        // 5. COP, record, advance.
+        let x = self.x;
+        let x_si = self.units.state_from_nd(&x);
+        let u_si = self.units.input_from_nd(&u);
+        let (cop_plant, cop_lin) = self.plant.cop(&x, &u, &x_si, &u_si, platform_a);
+        let record = StepRecord {
+            k,
+            t_s: t,
+            state: x_si.into(),
+            estimate: self.units.state_from_nd(&decision.estimate).into(),
+            measurement: self.units.state_from_nd(&measurement.state).into(),
+            command: self.units.input_from_nd(&decision.command).into(),
+            torque: u_si.into(),
+            cop_m: cop_plant,
+            cop_linear_m: cop_lin,
+            process_noise: v,
+            sensor_noise: w,
+            status: decision.status,
+        };
+        recorder.record(&record).map_err(SimError::Recorder)?;
+        self.steps += 1;
+        if self.left_small.is_none() && self.plant.left_small_angle_range(&x) {
+            self.left_small = Some(t);
+        }
+        self.fell = self
+            .plant
+            .fall(&x, &x_si, cop_plant)
+            .map(|(kind, reason)| Fall {
+                at_s: t,
+                kind,
+                reason,
+            });
+        if self.fell.is_some() {
+            return Ok(false);
+        }
+        self.cols.push(&x_si, &u_si, cop_plant);
+        self.past_states.push(x);
+        if let (Some(h), Some(a)) = (&mut self.past_activation, self.plant.activation()) {
+            h.push(a[0]);
+        }
+        self.x = self.plant.step(&x, &u, &x_si, &u_si, platform_a);
+        let p = &mut self.noise;
+        match p.input {
+            NoiseInput::Torque => {
+                if p.torque_innovation > 0.0 {
+                    let xi = Vector2::new(normal(&mut self.rng), normal(&mut self.rng));
+                    p.eta = p.eta * p.torque_ar + xi * p.torque_innovation;
+                }
+            }
+            NoiseInput::State => self.x += Vector4::from(v),
+        }
+        Ok(true)
+    }
+
+    /// The measurement of this step and the four state sensors' noise (module docs, step 1).
+    fn measure(&mut self) -> (Measurement, [f64; 4]) {
+        let sensor_sigma = self.scenario.noise.sensor_sigma;
+        let delayed = self.past_states.oldest_or(self.x);
+        let mut w = [0.0; 4];
+        if sensor_sigma > 0.0 {
+            for wi in &mut w {
+                *wi = sensor_sigma * normal(&mut self.rng);
+            }
+        }
+        let ankle_torque = if self.controller.measures_ankle_torque() {
+            // The ankle-torque sensor's noise, drawn after the four state sensors'.
+            let w_torque = if sensor_sigma > 0.0 {
+                sensor_sigma * normal(&mut self.rng)
+            } else {
+                0.0
+            };
+            match (&self.past_activation, self.plant.activation()) {
+                (Some(h), Some(a)) => Some(h.oldest_or(a[0]) + w_torque),
+                _ => None,
+            }
+        } else {
+            None
+        };
+        let measurement = Measurement {
+            state: delayed + Vector4::from(w),
+            ankle_torque,
+        };
+        (measurement, w)
+    }
+
+    /// The torque acting during step `k` at `t` for the command `u_c(k)` just issued (module
+    /// docs, step 4), the process noise drawn, and the platform's acceleration (m/s²).
+    fn acting_torque(&mut self, u_c: Vector2<f64>, t: f64) -> (Vector2<f64>, [f64; 4], f64) {
+        let mut drive = self.pending.push(u_c);
+        let mut v = [0.0; 4];
+        let p = &self.noise;
+        match p.input {
+            NoiseInput::State => {
+                if p.sigma > 0.0 {
+                    for vi in &mut v {
+                        *vi = p.sigma * normal(&mut self.rng);
+                    }
+                }
+            }
+            NoiseInput::Torque => {
+                v[0] = p.eta[0];
+                v[1] = p.eta[1];
+                drive += p.eta;
+            }
+        }
+        // The delayed command (plus the motor noise on it) drives the actuators; with muscles
+        // their activation's torque acts now.
+        let mut u = self.plant.actuate(drive);
+        // Perturbations: none in a default scenario, and then none of this runs, so that runs
+        // without perturbations are bit-identical to runs before perturbations existed.
+        let perturbations = &self.scenario.perturbation;
+        let mut platform_a = 0.0;
+        if !perturbations.is_empty() {
+            let pv = crate::perturbation::values_at(perturbations, t, self.scenario.timing.dt_s);
+            if pv[0] != 0.0 || pv[1] != 0.0 {
+                u += self.units.input_to_nd(&Vector2::new(pv[0], pv[1]));
+            }
+            platform_a = pv[2];
+        }
+        (u, v, platform_a)
+    }
+
+    /// The run's summary: metrics of the samples before any fall, responses to the
+    /// perturbations, the predictability floor, solver statistics.
+    fn summary(self, truncated: bool) -> Result<RunSummary> {
+        let scenario = self.scenario;
+        let dt = scenario.timing.dt_s;
+        let (metrics, sdf_curve) = self.cols.metrics(dt)?;
+        let perturbations = &scenario.perturbation;
+        let response = if perturbations.is_empty() {
+            None
+        } else {
+            Some(
+                self.cols
+                    .responses(perturbations, scenario.body.cop_equilibrium(), dt),
+            )
+        };
+        let floor = crate::floor::predictability_floor(scenario)?;
+        let fell = self.fell;
+        let verdict = match &fell {
+            Some(f) if floor.max_deg() > SMALL_ANGLE_LIMIT_RAD.to_degrees() => {
+                let st = crate::floor::standable(scenario)?;
+                Some(crate::summary::unstandable_sentence(&floor, &st, f.kind))
+            }
+            _ => None,
+        };
+        Ok(RunSummary {
+            steps: self.steps,
+            fell: fell.is_some(),
+            fell_at_s: fell.as_ref().map(|f| f.at_s),
+            fall_kind: fell.as_ref().map(|f| f.kind),
+            fall_reason: fell.map(|f| f.reason),
+            metrics_until_s: self.cols.len() as f64 * dt,
+            predictability_floor_deg: floor,
+            floor_verdict: verdict,
+            base_of_support: scenario.plant.base_of_support,
+            left_small_angle_range_at_s: self.left_small,
+            truncated,
+            metrics,
+            sdf_curve,
+            solver: self.solver.finish(self.controller.kind()),
+            response,
+        })
+    }
 }
 
 /// One standard normal draw.

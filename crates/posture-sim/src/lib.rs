@@ -5,9 +5,13 @@
 //! - [`scenario`]: everything a run needs, with units, defaults, validation and TOML.
 //! - [`overrides`]: the one override type of the CLI's flags and Python's keywords.
 //! - [`noise`]: the one noise-scaling rule (the paper's `σ` at 0.1 s, scaled to `dt`).
-//! - [`closed_loop`]: plant, noise, delayed measurement, estimator, controller; recorders and
-//!   the run summary with its metrics.
-//! - [`controllers`]: the controller registry (the one place a controller is added).
+//! - [`closed_loop`]: plant, noise, delayed measurement, controller; recorders and the run
+//!   summary with its metrics.
+//! - [`controllers`]: the controller registry (the one place a controller is added) and the
+//!   loop's controller interface [`controllers::LoopController`].
+//!   Inside the crate, `feedback` runs the LQR and the NQR as state feedback on the
+//!   scenario's estimator, and `plant` is the simulated plant (linear or nonlinear, with or
+//!   without muscles) that the loop steps through one function.
 //! - [`lqg`]: the second paper's LQG in the closed loop (design from a scenario, the
 //!   activation the plant applies, the measured ankle torque, the `mihelj2003` scenario).
 //! - [`poles`]: the poles of the LQR or LQG design by block, with the design matrices.
@@ -30,6 +34,7 @@ pub mod closed_loop;
 pub mod controllers;
 pub mod ensemble;
 pub mod error;
+pub(crate) mod feedback;
 pub mod fit;
 pub mod floor;
 pub mod limits;
@@ -38,6 +43,7 @@ pub mod muscle;
 pub mod noise;
 pub mod overrides;
 pub mod perturbation;
+pub(crate) mod plant;
 pub mod poles;
 pub mod reproduce;
 pub mod response;
@@ -49,6 +55,7 @@ pub use closed_loop::{
     run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Tee,
     Trajectory,
 };
+pub use controllers::{Decision, Held, LoopController, Measurement};
 pub use ensemble::{
     run_ensemble, run_many, simulate_many, thread_pool, EnsembleMetrics, EnsembleStats, SdfStats,
 };

@@ -34,13 +34,14 @@
 
 use nalgebra::{Vector2, Vector4};
 
-use posture_model::{
-    DelayLine, DiscreteModel, ExtendedPlant, ExtendedSettings, Units, MAX_PADE_ORDER,
-};
-use posture_mpc::lqg::{LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights};
+use std::time::Instant;
 
+use posture_model::{ExtendedPlant, ExtendedSettings, MAX_PADE_ORDER};
+use posture_mpc::lqg::{LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights};
+use posture_mpc::ControlStatus;
+
+use crate::controllers::{Decision, Held, LoopController, Measurement};
 use crate::error::{Result, SimError};
-use crate::muscle::Muscles;
 use crate::scenario::{
     ControllerKind, Delays, EstimatorKind, Noise, PlantKind, PlantSpec, Scenario,
 };
@@ -94,15 +95,10 @@ pub fn validate(s: &Scenario) -> Result<()> {
             format!("a number of seconds in (0, {MAX_ACTIVATION_TAU_S}]"),
         ));
     }
-    if c.activation && c.kind == ControllerKind::Nqr {
-        return Err(SimError::invalid(
-            "controller.activation",
-            true,
-            "false with the nqr (its MPC prediction model has no activation state; the lqr \
-             and the lqg model the muscle)",
-        ));
+    if c.activation && !c.kind.accepts_activation() {
+        return Err(unmodelled_activation());
     }
-    if c.activation && c.kind == ControllerKind::Lqr && s.estimator == EstimatorKind::Exact {
+    if c.activation && !c.kind.has_own_observer() && s.estimator == EstimatorKind::Exact {
         return Err(SimError::invalid(
             "estimator",
             "exact",
@@ -118,6 +114,17 @@ pub fn validate(s: &Scenario) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// The error for `controller.activation = true` with a kind that does not accept it
+/// ([`ControllerKind::accepts_activation`]: the NQR).
+pub(crate) fn unmodelled_activation() -> SimError {
+    SimError::invalid(
+        "controller.activation",
+        true,
+        "false with the nqr (its MPC prediction model has no activation state; the lqr and \
+         the lqg model the muscle)",
+    )
 }
 
 /// The extended-plant settings of a scenario's LQG: its Padé order and activation time
@@ -153,57 +160,53 @@ pub fn design(s: &Scenario) -> Result<LqgDesign> {
     )?)
 }
 
-/// The LQG and the muscle activation of the plant, for one run (dimensionless units).
+/// The LQG of one run (dimensionless units): its own observer on the delayed outputs
+/// (angles, rates and the ankle activation torque; module docs). The plant applies the
+/// muscles ([`crate::muscle`]).
 pub(crate) struct LqgLoop {
     ctrl: LqgController,
-    /// Past ankle activations for the measurement (`n_s` long).
-    act_hist: DelayLine<f64>,
-    /// The plant's muscles ([`crate::muscle`]).
-    pub(crate) muscles: Muscles,
 }
 
 impl LqgLoop {
-    /// The loop's LQG for `s`, started from a body held at `q0` (rad) by `u_hold` (`M g L`)
-    /// for all `t < 0`: the activation, the measured-torque history and the LQG's prediction
-    /// start there.
-    pub(crate) fn new(
-        s: &Scenario,
-        model: &DiscreteModel,
-        units: &Units,
-        q0: Vector2<f64>,
-        u_hold: Vector2<f64>,
-    ) -> Result<Self> {
+    /// The loop's LQG for `s`, started from a body held at `held.x_hist` by `held.u_hold`
+    /// for all `t < 0`: the LQG's prediction starts there.
+    pub(crate) fn new(s: &Scenario, held: &Held) -> Result<Self> {
         let design = design(s)?;
         let mut ctrl = design.controller(s.timing.dt_s)?;
-        let held = design.held_state([q0[0], q0[1]], [u_hold[0], u_hold[1]])?;
-        ctrl.set_prediction(held.as_slice())?;
-        let d = s.delays()?;
-        Ok(Self {
-            ctrl,
-            act_hist: DelayLine::new(d.n_s, u_hold[0]),
-            muscles: Muscles::new(s, model, units, u_hold)?,
-        })
+        let (q0, u_hold) = (held.x_hist, held.u_hold);
+        let state = design.held_state([q0[0], q0[1]], [u_hold[0], u_hold[1]])?;
+        ctrl.set_prediction(state.as_slice())?;
+        Ok(Self { ctrl })
+    }
+}
+
+impl LoopController for LqgLoop {
+    fn kind(&self) -> ControllerKind {
+        ControllerKind::Lqg
     }
 
-    /// The command `u_c(k)` for the delayed state measurement `y` and the ankle-torque sensor
-    /// noise `w_torque`; also returns the pendulum part of the LQG's estimate `x̂(k|k)`.
-    pub(crate) fn command(
-        &mut self,
-        y: &Vector4<f64>,
-        w_torque: f64,
-    ) -> (Vector4<f64>, Vector2<f64>) {
-        let a_meas = self.act_hist.oldest_or(self.muscles.torque()[0]) + w_torque;
+    fn measures_ankle_torque(&self) -> bool {
+        true
+    }
+
+    /// The command `u_c(k)` for the delayed state measurement and the measured ankle
+    /// torque, and the pendulum part of the LQG's estimate `x̂(k|k)`.
+    fn step(&mut self, m: &Measurement) -> Result<Decision> {
+        let t0 = Instant::now();
+        let y = &m.state;
+        let a_meas = m.ankle_torque.ok_or_else(|| {
+            SimError::invalid(
+                "controller.kind",
+                "lqg",
+                "a plant with muscles (the LQG measures the ankle activation torque)",
+            )
+        })?;
         let u = self.ctrl.command(&[y[0], y[1], y[2], y[3], a_meas]);
         let e = self.ctrl.estimate();
-        (
-            Vector4::new(e[0], e[1], e[2], e[3]),
-            Vector2::new(u[0], u[1]),
-        )
-    }
-
-    /// Record the ankle activation of the step about to be advanced (the measured torque
-    /// history); call before the muscles advance.
-    pub(crate) fn record_activation(&mut self) {
-        self.act_hist.push(self.muscles.torque()[0]);
+        Ok(Decision {
+            estimate: Vector4::new(e[0], e[1], e[2], e[3]),
+            command: Vector2::new(u[0], u[1]),
+            status: ControlStatus::lqr(t0.elapsed().as_secs_f64()),
+        })
     }
 }

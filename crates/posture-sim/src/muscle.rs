@@ -29,14 +29,18 @@
 //! four states measured, `n_s` steps late). The activation and the motor noise are thus
 //! estimated from the body's motion, and the predictor models the muscle exactly.
 
+use std::time::Instant;
+
 use nalgebra::{Matrix4x2, Matrix6, Matrix6x2, SVector, Vector2, Vector4, Vector6};
 
 use posture_model::{DiscreteModel, ExtendedPlant, ExtendedSettings, LinearModel, Units};
 use posture_mpc::kalman_colored::ActivatedKalmanPredictor;
 use posture_mpc::lqr::{design_activated, ActivatedLqrDesign};
+use posture_mpc::ControlStatus;
 
+use crate::controllers::{Decision, Held, LoopController, Measurement};
 use crate::error::Result;
-use crate::scenario::Scenario;
+use crate::scenario::{ControllerKind, Scenario};
 
 /// The exact zero-order hold `(Φ, Γ)` over one step of `dt` of pendulum + activation
 /// `[x; a]` (dimensionless), driven by the activation's input held over the step.
@@ -87,19 +91,8 @@ impl Muscles {
         u_hold: Vector2<f64>,
     ) -> Result<Self> {
         let (phi, gamma) = pendulum_activation_zoh(s, units)?;
-        Ok(Self::with_zoh(s, model, phi, gamma, u_hold))
-    }
-
-    /// As [`Self::new`] with the ZOH `(phi, gamma)` of [`pendulum_activation_zoh`] given.
-    fn with_zoh(
-        s: &Scenario,
-        model: &DiscreteModel,
-        phi: Matrix6<f64>,
-        gamma: Matrix6x2<f64>,
-        u_hold: Vector2<f64>,
-    ) -> Self {
         let tau_s = s.controller.activation_tau_s;
-        Self {
+        Ok(Self {
             act: u_hold,
             alpha: (-s.timing.dt_s / tau_s).exp(),
             tau_s,
@@ -107,7 +100,7 @@ impl Muscles {
             gamma,
             b_direct: model.b,
             input: u_hold,
-        }
+        })
     }
 
     /// The activated torque `a(k)` now.
@@ -202,28 +195,28 @@ fn design_on(
     )?)
 }
 
-/// The LQR with activation of one run: design, predictor and muscles (module docs).
+/// The LQR with activation of one run: design and predictor (module docs); the plant
+/// applies the muscles.
 pub(crate) struct ActivatedLqrLoop {
     design: ActivatedLqrDesign,
     predictor: ActivatedKalmanPredictor,
-    pub(crate) muscles: Muscles,
 }
 
 impl ActivatedLqrLoop {
-    /// The loop of `s`, started from a body held still at `x_hist` by `u_hold` (`M g L`, the
-    /// activation, the command history and the predictor's estimate start there).
+    /// The loop of `s`, started from a body held still at `held.x_hist` by `held.u_hold`
+    /// (`M g L`: the activation, the command history and the predictor's estimate start
+    /// there).
     pub(crate) fn new(
         s: &Scenario,
         model: &DiscreteModel,
         units: &Units,
-        x_hist: Vector4<f64>,
-        u_hold: Vector2<f64>,
+        held: &Held,
     ) -> Result<Self> {
         let (phi, gamma) = pendulum_activation_zoh(s, units)?;
         let design = design_on(s, model, &phi, &gamma)?;
         let mut z0 = SVector::<f64, 8>::zeros();
-        z0.fixed_rows_mut::<4>(0).copy_from(&x_hist);
-        z0.fixed_rows_mut::<2>(4).copy_from(&u_hold);
+        z0.fixed_rows_mut::<4>(0).copy_from(&held.x_hist);
+        z0.fixed_rows_mut::<2>(4).copy_from(&held.u_hold);
         let predictor = ActivatedKalmanPredictor::activated(
             &phi,
             &gamma,
@@ -231,20 +224,27 @@ impl ActivatedLqrLoop {
             &crate::floor::noise_model(s),
         )?
         .with_initial_state(z0)
-        .with_command_history(u_hold);
-        Ok(Self {
-            design,
-            predictor,
-            muscles: Muscles::with_zoh(s, model, phi, gamma, u_hold),
-        })
+        .with_command_history(held.u_hold);
+        Ok(Self { design, predictor })
+    }
+}
+
+impl LoopController for ActivatedLqrLoop {
+    fn kind(&self) -> ControllerKind {
+        ControllerKind::Lqr
     }
 
     /// The command `u_c(k)` for the delayed measurement `y(k)`, and the body part of the
     /// prediction `x̂(k + n_a | k)`.
-    pub(crate) fn command(&mut self, y: &Vector4<f64>) -> (Vector4<f64>, Vector2<f64>) {
-        let z = self.predictor.predict_state(y);
+    fn step(&mut self, m: &Measurement) -> Result<Decision> {
+        let t0 = Instant::now();
+        let z = self.predictor.predict_state(&m.state);
         let u = self.design.command(&z.fixed_rows::<6>(0).into_owned());
         self.predictor.commanded(&u);
-        (z.fixed_rows::<4>(0).into_owned(), u)
+        Ok(Decision {
+            estimate: z.fixed_rows::<4>(0).into_owned(),
+            command: u,
+            status: ControlStatus::lqr(t0.elapsed().as_secs_f64()),
+        })
     }
 }

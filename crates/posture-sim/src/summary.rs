@@ -8,7 +8,7 @@ use nalgebra::{Vector2, Vector4};
 
 use crate::error::Result;
 use crate::floor::{PredictabilityFloor, Standable};
-use crate::scenario::BaseOfSupport;
+use crate::scenario::{BaseOfSupport, ControllerKind};
 
 /// Why a run ended before its duration (ARCHITECTURE.md section 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -62,8 +62,9 @@ pub struct Metrics {
 /// Solver statistics of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverStats {
-    /// `lqr` or `nqr`.
-    pub controller: String,
+    /// The controller's kind (`"nqr"`, `"lqr"` or `"lqg"` in JSON, as in the scenario; the
+    /// LQR with muscle activation is `"lqr"`).
+    pub controller: ControllerKind,
     /// Mean Newton iterations per step (0 for the LQR).
     pub newton_iterations_mean: f64,
     /// Steps at which Newton failed and Clarabel was used.
@@ -232,10 +233,10 @@ impl SolverAccumulator {
         self.time_s += s.time_s;
         self.max_time_s = self.max_time_s.max(s.time_s);
     }
-    pub(crate) fn finish(&self, name: &str) -> SolverStats {
+    pub(crate) fn finish(&self, controller: ControllerKind) -> SolverStats {
         let n = self.steps.max(1) as f64;
         SolverStats {
-            controller: name.to_string(),
+            controller,
             newton_iterations_mean: self.newton_iterations as f64 / n,
             fallbacks: self.fallbacks,
             time_per_step_us: 1e6 * self.time_s / n,

@@ -61,7 +61,7 @@ fn mihelj2003_stands_60_s_on_the_nonlinear_plant() {
     let (summary, traj) = simulate(&s).unwrap();
     assert!(!summary.fell, "{:?}", summary.fall_reason);
     assert_eq!(summary.steps, 6000);
-    assert_eq!(summary.solver.controller, "lqg");
+    assert_eq!(summary.solver.controller, ControllerKind::Lqg);
     let max_deg = traj
         .state
         .iter()

@@ -6,9 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context;
 use posture_io::figures::{render, Staged};
 use posture_io::{AtomicFile, CsvRecorder, McapOptions, McapRecorder, RunFile};
-use posture_sim::{
-    ControllerKind, EnsembleStats, Overrides, RunSummary, Scenario, NAMED_SCENARIOS,
-};
+use posture_sim::{EnsembleStats, Overrides, RunSummary, Scenario, NAMED_SCENARIOS};
 use posture_sim::{Tee, Trajectory};
 use serde_json::json;
 
@@ -253,11 +251,12 @@ fn scenario_line(s: &Scenario) -> String {
         s.controller.q,
         s.controller.r1,
         s.controller.r2,
-        match s.controller.kind {
-            ControllerKind::Nqr => format!(", p {}, look-ahead {} s", s.controller.cop_power, s.controller.horizon_s),
-            ControllerKind::Lqr if s.controller.activation => format!(", muscle activation {} s", s.controller.activation_tau_s),
-            ControllerKind::Lqr => ", no muscle activation".to_string(),
-            ControllerKind::Lqg => format!(", muscle activation {} s", s.controller.activation_tau_s),
+        if s.controller.kind.solves_mpc() {
+            format!(", p {}, look-ahead {} s", s.controller.cop_power, s.controller.horizon_s)
+        } else if s.controller.has_activation() {
+            format!(", muscle activation {} s", s.controller.activation_tau_s)
+        } else {
+            ", no muscle activation".to_string()
         },
         s.delays.sensory_s,
         s.delays.motor_s,
@@ -400,7 +399,7 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
     }
     let v = &s.solver;
     // Newton iterations and Clarabel fallbacks are the NQR's; the LQR and LQG apply a gain.
-    let newton = if v.controller == "nqr" {
+    let newton = if v.controller.solves_mpc() {
         format!(
             " | Newton iterations/step {:.2} | Clarabel fallbacks {}",
             v.newton_iterations_mean, v.fallbacks
@@ -411,7 +410,9 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
     let _ = writeln!(
         o,
         "Solver: {}{newton} | controller time/step {:.1} us (max {:.1} us)",
-        v.controller, v.time_per_step_us, v.max_time_per_step_us
+        v.controller.name(),
+        v.time_per_step_us,
+        v.max_time_per_step_us
     );
     o
 }
@@ -483,7 +484,7 @@ mod tests {
 
     use super::*;
     use crate::args::{parse_command, Cli, Command};
-    use posture_sim::{EstimatorKind, NoiseInput, PlantKind};
+    use posture_sim::{ControllerKind, EstimatorKind, NoiseInput, PlantKind};
 
     fn args(v: &[&str]) -> SimulateArgs {
         match parse_command("simulate", v) {
