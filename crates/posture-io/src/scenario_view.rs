@@ -3,7 +3,7 @@
 //! scenario's layout touches this file alone.
 
 use posture_model::Body;
-use posture_sim::{ControllerKind, NoiseInput, PlantKind, Scenario};
+use posture_sim::{NoiseInput, PlantKind, Scenario};
 
 use crate::mcap::schema::ProcessEnters;
 
@@ -42,16 +42,17 @@ pub(crate) fn nonlinear_plant(s: &Scenario) -> bool {
 
 /// Short description of a scenario for the figures' subtitles.
 pub(crate) fn describe(s: &Scenario) -> String {
-    let ctl = match s.controller.kind {
-        ControllerKind::Nqr => format!(
-            "NQR (p {}, look-ahead {} s)",
-            s.controller.cop_power, s.controller.horizon_s
-        ),
-        ControllerKind::Lqr => "LQR".to_string(),
-        ControllerKind::Lqg => format!(
-            "LQG (activation {} s, Pade order {})",
-            s.controller.activation_tau_s, s.controller.pade_order
-        ),
+    let c = &s.controller;
+    let name = c.kind.display_name();
+    let ctl = if c.kind.solves_mpc() {
+        format!("{name} (p {}, look-ahead {} s)", c.cop_power, c.horizon_s)
+    } else if c.kind.has_own_observer() {
+        format!(
+            "{name} (activation {} s, Pade order {})",
+            c.activation_tau_s, c.pade_order
+        )
+    } else {
+        name.to_string()
     };
     let plant = if nonlinear_plant(s) {
         "nonlinear"

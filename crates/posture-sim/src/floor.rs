@@ -43,7 +43,7 @@ use posture_mpc::kalman_colored::{
 
 use crate::error::Result;
 use crate::noise;
-use crate::scenario::{ControllerKind, NoiseInput, Scenario};
+use crate::scenario::{NoiseInput, Scenario};
 
 /// The floor of one scenario, per joint, in degrees (SI angles; the JSON key is
 /// `predictability_floor_deg`).
@@ -117,7 +117,7 @@ impl FloorModel {
     fn of(scenario: &Scenario) -> Result<Self> {
         let (model, units) = DiscreteModel::dimensionless(&scenario.body, scenario.timing.dt_s)?;
         let c = &scenario.controller;
-        if c.activation || c.kind == ControllerKind::Lqg {
+        if c.has_activation() {
             let (phi, gamma) = crate::muscle::pendulum_activation_zoh(scenario, &units)?;
             Ok(Self::Muscles(phi, gamma))
         } else {

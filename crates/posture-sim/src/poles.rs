@@ -43,7 +43,7 @@ use posture_mpc::lqg::LqgDesign;
 use posture_mpc::lqr;
 
 use crate::error::{Result, SimError};
-use crate::scenario::{ControllerKind, EstimatorKind, NoiseInput, Scenario};
+use crate::scenario::{EstimatorKind, NoiseInput, Scenario};
 
 /// Below this modulus a discrete eigenvalue counts as `z = 0` (deadbeat): far below any
 /// decay a sampled continuous mode can have at the sampling intervals allowed (a pole at
@@ -131,9 +131,10 @@ pub struct PoleReport {
 /// with `controller.activation` one naming it (the report covers the plant without muscles).
 pub fn pole_report(s: &Scenario) -> Result<PoleReport> {
     s.validate()?;
-    match s.controller.kind {
-        ControllerKind::Lqg => Ok(lqg_report(&crate::lqg::design(s)?)),
-        ControllerKind::Lqr | ControllerKind::Nqr => lqr_report(s),
+    if s.controller.kind.has_own_observer() {
+        Ok(lqg_report(&crate::lqg::design(s)?))
+    } else {
+        lqr_report(s)
     }
 }
 

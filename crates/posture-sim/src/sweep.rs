@@ -100,10 +100,7 @@ pub struct SweepResult {
 
 /// Name of a controller as the rows give it.
 pub fn controller_name(k: ControllerKind) -> String {
-    serde_json::to_value(k)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_owned))
-        .unwrap_or_else(|| format!("{k:?}").to_lowercase())
+    k.name().to_string()
 }
 
 impl SweepSpec {

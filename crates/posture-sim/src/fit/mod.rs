@@ -211,9 +211,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
             "noise_tau only with torque noise (--noise-input torque): state noise is white",
         ));
     }
-    let has_muscle =
-        base.controller.activation || base.controller.kind == crate::scenario::ControllerKind::Lqg;
-    if settings.params.contains(&FitParam::ActivationTau) && !has_muscle {
+    if settings.params.contains(&FitParam::ActivationTau) && !base.controller.has_activation() {
         return Err(SimError::invalid(
             "params",
             "activation_tau",

@@ -15,7 +15,7 @@ use super::{
 };
 use crate::closed_loop::{run, Recorder, RunSummary, StepRecord};
 use crate::error::{Result, SimError};
-use crate::scenario::{ControllerKind, Scenario};
+use crate::scenario::Scenario;
 
 /// One evaluation's outcome.
 #[derive(Clone)]
@@ -143,7 +143,7 @@ impl Search<'_> {
         let own = self.base.controller.nqr.newton.tolerance;
         self.settings
             .search_tolerance
-            .filter(|&t| self.base.controller.kind == ControllerKind::Nqr && t > own)
+            .filter(|&t| self.base.controller.kind.solves_mpc() && t > own)
     }
 
     /// The scenario the search simulates at `values`: [`Search::scenario`] with the search's

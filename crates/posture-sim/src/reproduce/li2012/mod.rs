@@ -274,11 +274,7 @@ pub const SWEEP_MAGNITUDES_NM: [f64; 6] = [1.0, 5.0, 10.0, 20.0, 30.0, 40.0];
 pub const SWEEP_DELAY_S: f64 = 0.1;
 
 fn ctrl_name(k: ControllerKind) -> &'static str {
-    match k {
-        ControllerKind::Nqr => "NQR",
-        ControllerKind::Lqr => "LQR",
-        ControllerKind::Lqg => "LQG",
-    }
+    k.display_name()
 }
 
 /// The four tabulated quantities of one joint of one run, for the paper's `N`: the 2-norm

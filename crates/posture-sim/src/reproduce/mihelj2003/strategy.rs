@@ -25,7 +25,7 @@ impl StrategyCond {
     }
 
     fn label(&self) -> String {
-        let role = if self.controller == ControllerKind::Lqg {
+        let role = if self.controller.always_activated() {
             "the paper's LQG, with the 0.1 s activation"
         } else {
             "for comparison, no activation"
