@@ -177,9 +177,9 @@ pub fn build(
         )?))
     };
     match c.kind {
-        ControllerKind::Lqg => Ok(Box::new(crate::lqg::LqgLoop::new(scenario, held)?)),
+        ControllerKind::Lqg => Ok(Box::new(crate::lqg::LqgLoop::new(c.kind, scenario, held)?)),
         ControllerKind::Lqr if c.activation => Ok(Box::new(crate::muscle::ActivatedLqrLoop::new(
-            scenario, model, units, held,
+            c.kind, scenario, model, units, held,
         )?)),
         ControllerKind::Lqr => feedback(Box::new(Lqr::from_gain(lqr_gain(scenario, model)?))),
         ControllerKind::Nqr if c.activation => Err(crate::lqg::unmodelled_activation()),

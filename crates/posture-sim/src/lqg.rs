@@ -164,25 +164,26 @@ pub fn design(s: &Scenario) -> Result<LqgDesign> {
 /// (angles, rates and the ankle activation torque; module docs). The plant applies the
 /// muscles ([`crate::muscle`]).
 pub(crate) struct LqgLoop {
+    kind: ControllerKind,
     ctrl: LqgController,
 }
 
 impl LqgLoop {
-    /// The loop's LQG for `s`, started from a body held at `held.x_hist` by `held.u_hold`
-    /// for all `t < 0`: the LQG's prediction starts there.
-    pub(crate) fn new(s: &Scenario, held: &Held) -> Result<Self> {
+    /// The loop's LQG for `s` (of kind `kind`), started from a body held at `held.x_hist`
+    /// by `held.u_hold` for all `t < 0`: the LQG's prediction starts there.
+    pub(crate) fn new(kind: ControllerKind, s: &Scenario, held: &Held) -> Result<Self> {
         let design = design(s)?;
         let mut ctrl = design.controller(s.timing.dt_s)?;
         let (q0, u_hold) = (held.x_hist, held.u_hold);
         let state = design.held_state([q0[0], q0[1]], [u_hold[0], u_hold[1]])?;
         ctrl.set_prediction(state.as_slice())?;
-        Ok(Self { ctrl })
+        Ok(Self { kind, ctrl })
     }
 }
 
 impl LoopController for LqgLoop {
     fn kind(&self) -> ControllerKind {
-        ControllerKind::Lqg
+        self.kind
     }
 
     fn measures_ankle_torque(&self) -> bool {

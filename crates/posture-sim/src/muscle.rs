@@ -198,15 +198,17 @@ fn design_on(
 /// The LQR with activation of one run: design and predictor (module docs); the plant
 /// applies the muscles.
 pub(crate) struct ActivatedLqrLoop {
+    kind: ControllerKind,
     design: ActivatedLqrDesign,
     predictor: ActivatedKalmanPredictor,
 }
 
 impl ActivatedLqrLoop {
-    /// The loop of `s`, started from a body held still at `held.x_hist` by `held.u_hold`
-    /// (`M g L`: the activation, the command history and the predictor's estimate start
-    /// there).
+    /// The loop of `s` (its controller of kind `kind`), started from a body held still at
+    /// `held.x_hist` by `held.u_hold` (`M g L`: the activation, the command history and the
+    /// predictor's estimate start there).
     pub(crate) fn new(
+        kind: ControllerKind,
         s: &Scenario,
         model: &DiscreteModel,
         units: &Units,
@@ -225,13 +227,17 @@ impl ActivatedLqrLoop {
         )?
         .with_initial_state(z0)
         .with_command_history(held.u_hold);
-        Ok(Self { design, predictor })
+        Ok(Self {
+            kind,
+            design,
+            predictor,
+        })
     }
 }
 
 impl LoopController for ActivatedLqrLoop {
     fn kind(&self) -> ControllerKind {
-        ControllerKind::Lqr
+        self.kind
     }
 
     /// The command `u_c(k)` for the delayed measurement `y(k)`, and the body part of the
