@@ -92,7 +92,7 @@ fn the_registry_refuses_what_it_cannot_build_without_panicking() {
         state: Vector4::zeros(),
         ankle_torque: None,
     };
-    let e = c.step(&m).err().expect("no ankle torque").to_string();
+    let e = c.step(&m).expect_err("no ankle torque").to_string();
     assert!(e.contains("ankle"), "{e}");
 }
 
