@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use posture_sim::{BaseOfSupport, ControllerKind, EstimatorKind, NoiseInput, PlantKind};
+use clap::{Args, Parser, Subcommand};
+
+use crate::setting_flags::SettingFlags;
 
 /// Simulate how a human stands still: a double inverted pendulum (ankle and hip torques) with
 /// sensory and motor delays, a Kalman predictor and an LQR or quartic-COP MPC (NQR) controller.
@@ -110,9 +111,8 @@ Units: times in s, angles in rad (degrees in the tables), noise and weights dime
 /// Which body to use.
 #[derive(Debug, Clone, Args)]
 pub struct BodyArgs {
-    /// Body preset: li2012 (default; the first paper's Tables I-II), winter (Winter 2009
-    /// anthropometry), mihelj2003 (the second paper's subject).
-    #[arg(long, value_name = "PRESET", conflicts_with = "body_file")]
+    /// Body preset (the help text is `body_help`, with the defaults read from the library).
+    #[arg(long, value_name = "PRESET", conflicts_with = "body_file", help = body_help())]
     pub body: Option<String>,
     /// Body from a TOML file: optional `preset = "..."` plus fields that override it.
     #[arg(long, value_name = "FILE.toml")]
@@ -129,6 +129,16 @@ pub struct BodyArgs {
         allow_negative_numbers = true
     )]
     pub mass: Option<f64>,
+}
+
+/// The help of `--body`: the presets, and the defaults read from the library (the default
+/// scenario's body; `linearize`'s is [`posture_model::Body::default`]).
+fn body_help() -> String {
+    format!(
+        "Body preset: li2012 (the first paper's Tables I-II), winter (Winter 2009 anthropometry), mihelj2003 (the second paper's subject) [default: {}; linearize: {}]",
+        posture_sim::Scenario::default().body.name,
+        posture_model::Body::default().name
+    )
 }
 
 impl BodyArgs {
@@ -158,75 +168,16 @@ pub struct LinearizeArgs {
 pub struct SimulateArgs {
     /// A built-in scenario (young-adult, the default; li2012, the first paper's conditions;
     /// `posture-cli scenarios` lists them) or a scenario file (TOML; the keys of `--json`'s
-    /// `scenario` object). Flags override it.
+    /// `scenario` object). Flags override it; a flag's `[default: X]` is the default scenario's.
     #[arg(long, value_name = "NAME|FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// The body.
     #[command(flatten)]
     pub body: BodyArgs,
-    /// Sensory and motor delay, s (each; the loop delay is twice this). The paper's eq. (21).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub delay: Option<f64>,
-    /// Sensory delay, s (overrides --delay for the sensory part). Default 0.1.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub sensory_delay: Option<f64>,
-    /// Motor delay, s (overrides --delay for the motor part). Default 0.1.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub motor_delay: Option<f64>,
-    /// Process-noise level sigma (dimensionless: the paper's ||epsilon|| at dt = 0.1 s for state
-    /// noise, M g L for torque noise). Default: the scenario's (young-adult 0.0025, li2012 0.01).
-    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
-    pub noise: Option<f64>,
-    /// Where the process noise enters: state (white, on the four states; li2012's) or torque
-    /// (a band-limited joint torque whose stationary standard deviation is --noise, in M g L;
-    /// the young-adult default's).
-    #[arg(long, value_name = "WHERE")]
-    pub noise_input: Option<NoiseInputArg>,
-    /// Time constant of the first-order low-pass of the torque noise, s. Default: the
-    /// scenario's (young-adult 30, otherwise 0.1).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub noise_tau: Option<f64>,
-    /// Standard deviation of white noise on each delayed measurement (dimensionless). Default 0.
-    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
-    pub sensor_noise: Option<f64>,
-    /// Controller: nqr (quartic COP MPC; li2012's), lqr (the young-adult default's) or lqg (the
-    /// second paper's).
-    #[arg(long, value_name = "KIND")]
-    pub controller: Option<ControllerArg>,
-    /// COP weight q (dimensionless). Default: the scenario's (young-adult 4, li2012 10).
-    #[arg(long, value_name = "Q", allow_negative_numbers = true)]
-    pub q: Option<f64>,
-    /// Ankle-torque weight r1. Default 1.
-    #[arg(long, value_name = "R1", allow_negative_numbers = true)]
-    pub r1: Option<f64>,
-    /// Hip-torque weight r2. Default 1.
-    #[arg(long, value_name = "R2", allow_negative_numbers = true)]
-    pub r2: Option<f64>,
-    /// Even power p of the NQR's COP cost q COP^p. Default 4.
-    #[arg(long, value_name = "P", allow_negative_numbers = true)]
-    pub cop_power: Option<u32>,
-    /// NQR look-ahead, s. Default 4.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub horizon: Option<f64>,
-    /// Sampling interval, s. Default 0.01; must divide the delays.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub dt: Option<f64>,
-    /// Simulated duration, s. Default 60.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub duration: Option<f64>,
-    /// Plant: nonlinear (default; RK4, can fall) or linear (the paper's).
-    #[arg(long, value_name = "KIND")]
-    pub plant: Option<PlantArg>,
-    /// The COP leaving the foot: check (default; a fall on both plants) or ignore (the linear
-    /// plant goes on, as the paper did).
-    #[arg(long, value_name = "WHAT")]
-    pub base_of_support: Option<BaseOfSupportArg>,
-    /// Estimator: kalman (default) or exact (delayed measurement taken as exact).
-    #[arg(long, value_name = "KIND")]
-    pub estimator: Option<EstimatorArg>,
-    /// Seed of the noise generator. Default 0.
-    #[arg(long, value_name = "N")]
-    pub seed: Option<u64>,
+    /// The scenario's settings (`--delay`, `--noise`, `--controller`, ...): one flag per
+    /// setting of the library's table, built from it (crate::setting_flags).
+    #[command(flatten)]
+    pub settings: SettingFlags,
     /// Initial state theta1,theta2,theta1_dot,theta2_dot (rad, rad/s). Default 0,0,0,0.
     /// Exactly four numbers; given once (a repeated flag is an error).
     #[arg(
@@ -259,21 +210,6 @@ pub struct SimulateArgs {
     /// as `posture-cli plot` does.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
-    /// Muscle activation for the LQR: `on` puts a first-order activation (time constant
-    /// `--activation-tau`) between the delayed command and the joint torque, with the motor
-    /// noise on the command; the LQR and its Kalman predictor model it. The LQG always has
-    /// it; the NQR has none: `--controller nqr` turns it off, and `--activation on` with it is
-    /// an error. Default: the scenario's (on in the default scenario, off in li2012).
-    #[arg(long, value_name = "on|off")]
-    pub activation: Option<Switch>,
-    /// Muscle activation time constant, s (LQG, and LQR with `--activation on`; the plant
-    /// applies it, the design models it). Default 0.1.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub activation_tau: Option<f64>,
-    /// LQG: order of the Pade approximation of the delay in the design model (1-10; the plant
-    /// applies the true delay). Default 4.
-    #[arg(long, value_name = "N")]
-    pub pade_order: Option<usize>,
     /// A deterministic perturbation `CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]`
     /// (channel ankle|hip (N m) or platform (support acceleration, m/s^2); kind
     /// pulse|step|ramp|sine, FREQ_HZ for a sine), e.g. ankle:pulse:30:1.0:0.2. Repeatable;
@@ -288,113 +224,4 @@ fn parse_initial_state(text: &str) -> Result<[f64; 4], String> {
         posture_sim::SimError::InvalidParameter { valid, .. } => valid,
         e => e.to_string(),
     })
-}
-
-/// `--controller`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    /// Receding-horizon MPC with the quartic COP cost (the first paper's NQR).
-    Nqr,
-    /// Infinite-horizon LQR with the quadratic COP cost.
-    Lqr,
-    /// The second paper's continuous-time LQG (activation + Pade delay model, Kalman-Bucy
-    /// observer on angles, rates and ankle torque).
-    Lqg,
-}
-
-/// `--noise-input`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum NoiseInputArg {
-    /// White noise on the four dimensionless states (the paper's).
-    State,
-    /// Joint-torque noise.
-    Torque,
-}
-
-/// `--plant`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PlantArg {
-    /// The linear discrete model (the paper's).
-    Linear,
-    /// The full nonlinear dynamics (RK4); it can fall.
-    Nonlinear,
-}
-
-/// An on/off switch (`--activation`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Switch {
-    /// On.
-    On,
-    /// Off.
-    Off,
-}
-
-impl From<Switch> for bool {
-    fn from(v: Switch) -> Self {
-        v == Switch::On
-    }
-}
-
-/// `--estimator`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EstimatorArg {
-    /// Steady-state Kalman filter, then the exact predictor.
-    Kalman,
-    /// The delayed measurement taken as exact, then the exact predictor.
-    Exact,
-}
-
-impl From<ControllerArg> for ControllerKind {
-    fn from(v: ControllerArg) -> Self {
-        match v {
-            ControllerArg::Nqr => Self::Nqr,
-            ControllerArg::Lqr => Self::Lqr,
-            ControllerArg::Lqg => Self::Lqg,
-        }
-    }
-}
-
-impl From<NoiseInputArg> for NoiseInput {
-    fn from(v: NoiseInputArg) -> Self {
-        match v {
-            NoiseInputArg::State => Self::State,
-            NoiseInputArg::Torque => Self::Torque,
-        }
-    }
-}
-
-impl From<PlantArg> for PlantKind {
-    fn from(v: PlantArg) -> Self {
-        match v {
-            PlantArg::Linear => Self::Linear,
-            PlantArg::Nonlinear => Self::Nonlinear,
-        }
-    }
-}
-
-impl From<EstimatorArg> for EstimatorKind {
-    fn from(v: EstimatorArg) -> Self {
-        match v {
-            EstimatorArg::Kalman => Self::Kalman,
-            EstimatorArg::Exact => Self::Exact,
-        }
-    }
-}
-
-/// `--base-of-support`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum BaseOfSupportArg {
-    /// The COP leaving the foot is a fall on both plants.
-    Check,
-    /// The linear plant continues past the foot's edge (the paper's simulations).
-    Ignore,
-}
-
-impl From<BaseOfSupportArg> for BaseOfSupport {
-    fn from(v: BaseOfSupportArg) -> Self {
-        match v {
-            BaseOfSupportArg::Check => Self::Check,
-            BaseOfSupportArg::Ignore => Self::Ignore,
-        }
-    }
 }

@@ -15,6 +15,7 @@ mod body_arg;
 mod commands;
 mod output;
 mod outputs;
+mod setting_flags;
 
 use std::io::Write;
 use std::process::ExitCode;

@@ -41,6 +41,7 @@ fn _posture(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolverError", py.get_type::<errors::SolverError>())?;
     m.add_class::<body::PyBody>()?;
     m.add_class::<scenario::PyScenario>()?;
+    m.add_function(wrap_pyfunction!(scenario::settings, m)?)?;
     m.add_class::<simulate::PyRunSummary>()?;
     m.add_class::<simulate::PySimulationResult>()?;
     m.add_class::<control::PyNqr>()?;

@@ -1,11 +1,11 @@
 //! `posture.Scenario`: a validated closed-loop scenario (the library's `Scenario`).
 
 use numpy::{AllowTypeChange, PyArrayLike1};
+use posture_sim::settings::{Value, SETTINGS};
 use posture_sim::{Overrides, Scenario};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde::Serialize;
 
 use crate::body::{body_arg, reduce_via_toml, PyBody, TomlReduce};
 use crate::convert::{state4, to_py};
@@ -72,14 +72,6 @@ pub fn overrides(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Overrides> {
     Ok(o)
 }
 
-/// The serde name of a library enum value (`"nqr"`, `"torque"`, ...).
-fn name_of<T: Serialize>(v: &T) -> String {
-    serde_json::to_value(v)
-        .ok()
-        .and_then(|j| j.as_str().map(str::to_string))
-        .unwrap_or_default()
-}
-
 /// A Python scalar as JSON (`bool`, `int`, `float`, `str`), or `None` for anything else.
 fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
     use serde_json::Value;
@@ -104,41 +96,47 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 }
 
 /// A closed-loop scenario, validated by the library. Immutable: :meth:`replace` returns a
-/// modified copy. Every keyword is optional and mirrors a ``posture-cli simulate`` flag.
+/// modified copy. Every keyword is optional and is a ``posture-cli simulate`` flag (keyword
+/// ``noise_tau`` is ``--noise-tau``); each setting's keyword is also a getter of the same
+/// name. The defaults are the young adult of ``posture-cli simulate`` (``Scenario()``'s
+/// getters give them; :func:`settings` lists every setting with its TOML key, unit, default
+/// and valid range).
 ///
 /// Args:
-///     body: a :class:`Body`, a preset name, or None (``li2012``).
-///     delay: sensory and motor delay, s, each (the loop delay is twice this; default 0.1).
-///     sensory_delay: sensory delay, s (overrides ``delay``).
-///     motor_delay: motor delay, s (overrides ``delay``).
+///     body: a :class:`Body`, a preset name, or None (the default scenario's ``winter``).
+///     delay: sensory and motor delay, s, each (the loop delay is twice this; overridden by
+///         ``sensory_delay`` and ``motor_delay``).
+///     sensory_delay, motor_delay: the delays, s.
 ///     noise: process-noise level sigma (dimensionless: with ``noise_input="torque"`` the
-///         stationary SD of the motor noise in ``M g L``, default 0.002; with ``"state"`` the
-///         paper's ||epsilon|| at dt = 0.1 s).
-///     noise_input: ``"torque"`` (default: band-limited motor noise) or ``"state"``.
+///         stationary SD of the motor noise in ``M g L``; with ``"state"`` the paper's
+///         ||epsilon|| at dt = 0.1 s).
+///     noise_input: ``"torque"`` (band-limited motor noise) or ``"state"``.
+///     noise_tau: time constant of the band-limited motor noise, s.
 ///     sensor_noise: standard deviation of the white noise on each delayed dimensionless
-///         measurement (default 0).
-///     noise_tau: time constant of the band-limited motor noise, s (default 2).
-///     controller: ``"lqr"`` (default), ``"nqr"`` (quartic-COP MPC; no muscle activation, so
-///         choosing it sets ``activation=False``) or ``"lqg"`` (the second paper's LQG; see
+///         measurement.
+///     controller: ``"lqr"``, ``"nqr"`` (quartic-COP MPC; no muscle activation, so choosing
+///         it sets ``activation=False``) or ``"lqg"`` (the second paper's LQG; see
 ///         ``activation_tau``, ``pade_order`` and :func:`lqg`).
-///     q, r1, r2: COP, ankle-torque and hip-torque weights (dimensionless; 0.02, 1, 1).
-///     cop_power: even power p of the NQR's COP cost (default 4).
-///     horizon: NQR look-ahead, s (default 4; a multiple of ``dt``).
-///     dt: sampling interval, s (default 0.01; must divide the delays).
-///     duration: simulated time, s (default 60).
-///     plant: ``"nonlinear"`` (default: RK4, can fall) or ``"linear"`` (the paper's).
-///     estimator: ``"kalman"`` (default) or ``"exact"``.
-///     seed: seed of the noise generator (integer >= 0, default 0).
+///     q, r1, r2: COP, ankle-torque and hip-torque weights (dimensionless).
+///     cop_power: even power p of the NQR's COP cost.
+///     horizon: NQR look-ahead, s (a multiple of ``dt``).
+///     dt: sampling interval, s (it must divide the delays).
+///     duration: simulated time, s.
+///     plant: ``"nonlinear"`` (RK4, can fall) or ``"linear"`` (the paper's).
+///     base_of_support: ``"check"`` (the COP leaving the foot is a fall) or ``"ignore"``
+///         (the linear plant goes on, as the paper's did).
+///     estimator: ``"kalman"`` or ``"exact"``.
+///     seed: seed of the noise generator (integer >= 0).
 ///     initial_state: ``[theta1, theta2, theta1_dot, theta2_dot]``, rad and rad/s
 ///         (default upright at rest).
-///     activation: muscle activation for the LQR (default True in the default scenario):
-///         a first-order lag ``activation_tau`` between the delayed command and the joint
-///         torque, the motor noise on the command, both modelled by the LQR and its Kalman
-///         predictor. ``True`` with the NQR is a ValueError.
-///     activation_tau: muscle activation time constant, s (default 0.4; the LQG's plant and
-///         design, and the LQR's with ``activation``).
-///     pade_order: order of the LQG's Padé model of the delay (1-10, default 4; the plant
-///         applies the true delay).
+///     activation: muscle activation for the LQR: a first-order lag ``activation_tau``
+///         between the delayed command and the joint torque, the motor noise on the command,
+///         both modelled by the LQR and its Kalman predictor. ``True`` with the NQR is a
+///         ValueError.
+///     activation_tau: muscle activation time constant, s (the LQG's plant and design, and
+///         the LQR's with ``activation``).
+///     pade_order: order of the LQG's Padé model of the delay (the plant applies the true
+///         delay).
 ///     perturbations: a list of deterministic perturbations, each a string
 ///         ``"CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]"`` (e.g.
 ///         ``"ankle:pulse:30:1.0:0.2"``) or a dict with the keys of a TOML
@@ -147,14 +145,23 @@ fn py_to_json(v: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 ///         ``response`` (see :meth:`RunSummary.to_dict`).
 ///
 /// Raises:
-///     ValueError: any invalid value; the message names the parameter (by its library
-///         name, e.g. ``dt_s``, ``delay_sensory_s``), its value and the valid range.
+///     ValueError: any invalid value; the message names the parameter (by its TOML key,
+///         e.g. ``timing.dt_s``, ``noise.tau_s``; the delays as ``sensory_delay`` and
+///         ``motor_delay``), its value and the valid range.
 #[pyclass(name = "Scenario", module = "posture", frozen, eq)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PyScenario {
     pub inner: Scenario,
 }
 
+/// The methods of `Scenario`, with one getter per setting of the library's table (named as
+/// the setting and its keyword; its doc is the setting's).
+macro_rules! scenario_methods {
+    ($(
+        $(#[doc = $doc:literal])+
+        $id:ident $name:ident: $ty:ty = $($field:ident).+ $(=> $setter:path)?, $unit:ident,
+            $range:expr;
+    )+) => {
 #[pymethods]
 impl PyScenario {
     #[new]
@@ -220,106 +227,11 @@ impl PyScenario {
             inner: self.inner.body.clone(),
         }
     }
-    /// Sensory delay, s.
-    #[getter]
-    fn sensory_delay(&self) -> f64 {
-        self.inner.delays.sensory_s
-    }
-    /// Motor delay, s.
-    #[getter]
-    fn motor_delay(&self) -> f64 {
-        self.inner.delays.motor_s
-    }
-    /// Process-noise level sigma (dimensionless, defined at dt = 0.1 s).
-    #[getter]
-    fn noise(&self) -> f64 {
-        self.inner.noise.sigma
-    }
-    /// ``"state"`` or ``"torque"``.
-    #[getter]
-    fn noise_input(&self) -> String {
-        name_of(&self.inner.noise.input)
-    }
-    /// Sensor-noise standard deviation (dimensionless).
-    #[getter]
-    fn sensor_noise(&self) -> f64 {
-        self.inner.noise.sensor_sigma
-    }
-    /// ``"nqr"``, ``"lqr"`` or ``"lqg"``.
-    #[getter]
-    fn controller(&self) -> String {
-        name_of(&self.inner.controller.kind)
-    }
-    /// COP weight (dimensionless).
-    #[getter]
-    fn q(&self) -> f64 {
-        self.inner.controller.q
-    }
-    /// Ankle-torque weight (dimensionless).
-    #[getter]
-    fn r1(&self) -> f64 {
-        self.inner.controller.r1
-    }
-    /// Hip-torque weight (dimensionless).
-    #[getter]
-    fn r2(&self) -> f64 {
-        self.inner.controller.r2
-    }
-    /// Even power of the NQR's COP cost.
-    #[getter]
-    fn cop_power(&self) -> u32 {
-        self.inner.controller.cop_power
-    }
-    /// NQR look-ahead, s.
-    #[getter]
-    fn horizon(&self) -> f64 {
-        self.inner.controller.horizon_s
-    }
-    /// Sampling interval, s.
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.inner.timing.dt_s
-    }
-    /// Simulated duration, s.
-    #[getter]
-    fn duration(&self) -> f64 {
-        self.inner.timing.duration_s
-    }
-    /// ``"linear"`` or ``"nonlinear"``.
-    #[getter]
-    fn plant(&self) -> String {
-        name_of(&self.inner.plant.kind)
-    }
-    /// ``"kalman"`` or ``"exact"``.
-    #[getter]
-    fn estimator(&self) -> String {
-        name_of(&self.inner.estimator)
-    }
-    /// Seed of the noise generator.
-    #[getter]
-    fn seed(&self) -> u64 {
-        self.inner.seed
-    }
     /// Initial state ``(theta1, theta2, theta1_dot, theta2_dot)``, rad and rad/s.
     #[getter]
     fn initial_state(&self) -> (f64, f64, f64, f64) {
         let x = self.inner.initial_state;
         (x[0], x[1], x[2], x[3])
-    }
-    /// Whether the LQR's plant has muscle activation (the LQG always has it).
-    #[getter]
-    fn activation(&self) -> bool {
-        self.inner.controller.activation
-    }
-    /// Muscle activation time constant, s (LQG, and LQR with ``activation``).
-    #[getter]
-    fn activation_tau(&self) -> f64 {
-        self.inner.controller.activation_tau_s
-    }
-    /// Order of the LQG's Padé model of the delay.
-    #[getter]
-    fn pade_order(&self) -> usize {
-        self.inner.controller.pade_order
     }
     /// Number of simulated steps ``round(duration / dt)``.
     #[getter]
@@ -334,39 +246,69 @@ impl PyScenario {
 
     fn __repr__(&self) -> String {
         let s = &self.inner;
-        format!(
-            "Scenario(body={:?}, controller={:?}, q={}, r1={}, r2={}, cop_power={}, horizon={}, sensory_delay={}, motor_delay={}, noise={}, noise_input={:?}, sensor_noise={}, dt={}, duration={}, plant={:?}, estimator={:?}, seed={}, initial_state={:?}, activation={}, activation_tau={}, pade_order={}, perturbations={:?})",
-            s.body.name,
-            name_of(&s.controller.kind),
-            s.controller.q,
-            s.controller.r1,
-            s.controller.r2,
-            s.controller.cop_power,
-            s.controller.horizon_s,
-            s.delays.sensory_s,
-            s.delays.motor_s,
-            s.noise.sigma,
-            name_of(&s.noise.input),
-            s.noise.sensor_sigma,
-            s.timing.dt_s,
-            s.timing.duration_s,
-            name_of(&s.plant.kind),
-            name_of(&s.estimator),
-            s.seed,
-            s.initial_state,
-            if s.controller.activation { "True" } else { "False" },
-            s.controller.activation_tau_s,
-            s.controller.pade_order,
-            s.perturbation
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
+        let mut out = format!("Scenario(body={:?}", s.body.name);
+        for st in SETTINGS {
+            let v = match st.get(s) {
+                Value::Name(n) => format!("{n:?}"),
+                Value::Bool(b) => (if b { "True" } else { "False" }).to_string(),
+                v => v.to_string(),
+            };
+            out += &format!(", {}={v}", st.name);
+        }
+        let perturbations: Vec<String> = s.perturbation.iter().map(ToString::to_string).collect();
+        out + &format!(
+            ", initial_state={:?}, perturbations={perturbations:?})",
+            s.initial_state
         )
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<TomlReduce<'py>> {
         reduce_via_toml(slf, slf.get().inner.to_toml_string())
     }
+    $(
+        $(#[doc = $doc])+
+        #[getter]
+        fn $name(&self, py: Python<'_>) -> PyResult<PyObject> {
+            value_to_py(py, posture_sim::settings::$id.get(&self.inner))
+        }
+    )+
+}
+    };
+}
+
+posture_sim::for_each_setting!(scenario_methods);
+
+/// A setting's value as Python: ``float``, ``int``, ``bool`` or ``str``.
+fn value_to_py(py: Python<'_>, v: Value) -> PyResult<PyObject> {
+    Ok(match v {
+        Value::Real(x) => x.into_pyobject(py)?.into_any().unbind(),
+        Value::Int(n) => n.into_pyobject(py)?.into_any().unbind(),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
+        Value::Name(n) => n.into_pyobject(py)?.into_any().unbind(),
+    })
+}
+
+/// Every scenario setting of the library's table, in its order: a list of dicts with
+/// ``name`` (the keyword and :class:`Scenario` getter), ``flag`` (``posture-cli``'s),
+/// ``key`` (the TOML key, also the path in :meth:`Scenario.to_dict`), ``unit`` (``"s"``,
+/// ``"dimensionless"`` or ``""``), ``doc``, ``default`` (the value in ``Scenario()``) and
+/// ``valid`` (the valid values in words, as an error names them).
+#[pyfunction]
+pub fn settings(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    SETTINGS
+        .iter()
+        .map(|st| {
+            let d = PyDict::new(py);
+            d.set_item("name", st.name)?;
+            d.set_item("flag", st.flag())?;
+            d.set_item("key", st.key)?;
+            d.set_item("unit", st.unit.symbol())?;
+            d.set_item("doc", st.doc())?;
+            d.set_item("default", value_to_py(py, st.default_value())?)?;
+            d.set_item("valid", st.valid(None))?;
+            Ok(d)
+        })
+        .collect()
 }
 
 /// A scenario argument: a `Scenario`, or `None` plus keyword overrides of the defaults.

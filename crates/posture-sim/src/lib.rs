@@ -3,6 +3,8 @@
 //! Simulation of the posture problem (ARCHITECTURE.md sections 4, 5 and 7):
 //!
 //! - [`scenario`]: everything a run needs, with units, defaults, validation and TOML.
+//! - [`settings`]: every scalar scenario setting declared once (name, TOML key, unit, range,
+//!   doc, access); the flags, keywords, getters and checks derive from it.
 //! - [`overrides`]: the one override type of the CLI's flags and Python's keywords.
 //! - [`noise`]: the one noise-scaling rule (the paper's `σ` at 0.1 s, scaled to `dt`).
 //! - [`closed_loop`]: plant, noise, delayed measurement, estimator, controller; recorders and
@@ -42,6 +44,7 @@ pub mod poles;
 pub mod reproduce;
 pub mod response;
 pub mod scenario;
+pub mod settings;
 pub mod summary;
 pub mod sweep;
 

@@ -19,6 +19,9 @@ pub use posture_model::{
 pub use posture_mpc::nqr::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
 pub use posture_mpc::{MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
 
+pub use crate::lqg::MAX_ACTIVATION_TAU_S;
+pub use posture_model::MAX_PADE_ORDER;
+
 use crate::error::{Result, SimError};
 
 /// Longest simulated duration, s: one day of standing.
@@ -38,6 +41,10 @@ pub const MAX_NQR_WORK: f64 = 2.5e9;
 /// Largest process-noise level `σ` (dimensionless, per 0.1 s): a state kick of one radian
 /// (rad/s in `β` units) per 0.1 s, a hundred times the paper's largest. Any body falls at once.
 pub const MAX_NOISE_SIGMA: f64 = 1.0;
+
+/// Longest time constant of the band-limited torque noise, s: a drift slower than a 60 s
+/// trial is already a constant offset.
+pub const MAX_NOISE_TAU_S: f64 = 100.0;
 
 /// Largest sensor-noise standard deviation (dimensionless, per sample): one radian.
 pub const MAX_SENSOR_SIGMA: f64 = 1.0;

@@ -51,26 +51,35 @@ pub const MAX_MAGNITUDE: f64 = 1e5;
 /// The time course of a perturbation (see the module docs for each).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PerturbationKind {
     /// Constant over the window, zero after.
+    #[cfg_attr(feature = "clap", value(help = "Constant over the window, zero after"))]
     Pulse,
     /// Constant from the start on.
+    #[cfg_attr(feature = "clap", value(help = "Constant from the start on"))]
     Step,
     /// Linear from 0 to the magnitude over the window, then held.
+    #[cfg_attr(feature = "clap", value(help = "Linear from 0 to the magnitude over the window, then held"))]
     Ramp,
     /// A sine of the given frequency over the window, zero after.
+    #[cfg_attr(feature = "clap", value(help = "A sine of --frequency over the window"))]
     Sine,
 }
 
 /// What a perturbation acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PerturbationChannel {
     /// Ankle joint torque, N m (conjugate to `θ1`).
+    #[cfg_attr(feature = "clap", value(help = "Ankle joint torque, N m"))]
     Ankle,
     /// Hip joint torque, N m (conjugate to `θ2`).
+    #[cfg_attr(feature = "clap", value(help = "Hip joint torque, N m"))]
     Hip,
     /// Horizontal support-surface acceleration, m/s², positive anterior.
+    #[cfg_attr(feature = "clap", value(help = "Support-surface (platform) acceleration, m/s^2, positive anterior"))]
     Platform,
 }
 

@@ -14,71 +14,77 @@ use crate::error::{Result, SimError};
 /// Where the process noise enters the plant (ARCHITECTURE.md section 5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum NoiseInput {
     /// White Gaussian noise on the four dimensionless plant states (the paper's `ε`); per-step
     /// standard deviation `σ sqrt(dt / 0.1 s)`.
     #[default]
+    #[cfg_attr(feature = "clap", value(help = "White noise on the four dimensionless states (the paper's)"))]
     State,
     /// Band-limited joint-torque (motor) noise: a first-order low-pass of time constant
     /// `tau_s` whose stationary standard deviation is `σ` (in `M g L`), held over each step.
+    #[cfg_attr(feature = "clap", value(help = "Joint-torque noise"))]
     Torque,
 }
 
 /// Which controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ControllerKind {
     /// Receding-horizon MPC with the quartic COP cost (the first paper's NQR).
     #[default]
+    #[cfg_attr(feature = "clap", value(help = "Receding-horizon MPC with the quartic COP cost (the first paper's NQR)"))]
     Nqr,
     /// Infinite-horizon LQR with the quadratic COP cost.
+    #[cfg_attr(feature = "clap", value(help = "Infinite-horizon LQR with the quadratic COP cost"))]
     Lqr,
     /// The second paper's continuous-time LQG (Mihelj, Munih & Ponikvar 2003): regulator
     /// and Kalman-Bucy observer designed on the plant extended with the muscle activation
     /// and a Padé approximation of the delay, run at `dt` (see [`crate::lqg`]).
+    #[cfg_attr(feature = "clap", value(help = "The second paper's continuous-time LQG (activation + Pade delay model, Kalman-Bucy observer on angles, rates and ankle torque)"))]
     Lqg,
 }
 
 impl ControllerKind {
     /// The name of the TOML, the JSON and `--controller`.
     pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Nqr => "nqr",
-            ControllerKind::Lqr => "lqr",
-            ControllerKind::Lqg => "lqg",
-        }
+        crate::settings::Choice::name(self)
     }
 }
 
 /// Which state estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum EstimatorKind {
     /// Steady-state Kalman filter for the delayed measurement, then the exact predictor.
     #[default]
+    #[cfg_attr(feature = "clap", value(help = "Steady-state Kalman filter, then the exact predictor"))]
     Kalman,
     /// The delayed measurement taken as exact, then the exact predictor.
+    #[cfg_attr(feature = "clap", value(help = "The delayed measurement taken as exact, then the exact predictor"))]
     Exact,
 }
 
 /// Which plant is simulated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PlantKind {
     /// The linear discrete model (the paper's).
+    #[cfg_attr(feature = "clap", value(help = "The linear discrete model (the paper's)"))]
     Linear,
     /// The full nonlinear dynamics (RK4, torque held over each step) and the nonlinear COP.
     #[default]
+    #[cfg_attr(feature = "clap", value(help = "The full nonlinear dynamics (RK4); it can fall"))]
     Nonlinear,
 }
 
 impl PlantKind {
     /// The name of the TOML, the JSON and `--plant`.
     pub fn name(self) -> &'static str {
-        match self {
-            PlantKind::Linear => "linear",
-            PlantKind::Nonlinear => "nonlinear",
-        }
+        crate::settings::Choice::name(self)
     }
 }
 
@@ -220,12 +226,15 @@ impl Default for ControllerSpec {
 /// What happens when the COP leaves the foot (ARCHITECTURE.md section 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum BaseOfSupport {
     /// The COP leaving `[heel_x, toe_x]` is a fall on both plants (default).
     #[default]
+    #[cfg_attr(feature = "clap", value(help = "The COP leaving the foot is a fall on both plants"))]
     Check,
     /// The linear plant continues past the foot's edge, as the first paper did (the summary
     /// says so); the nonlinear plant still falls, since its COP cannot leave the foot.
+    #[cfg_attr(feature = "clap", value(help = "The linear plant continues past the foot's edge (the paper's simulations)"))]
     Ignore,
 }
 
@@ -292,7 +301,7 @@ pub struct Scenario {
     pub initial_state: [f64; 4],
     /// The estimator.
     pub estimator: EstimatorKind,
-    /// The body (default preset `li2012`). In TOML either a preset name, `body = "winter"`,
+    /// The body (default preset `winter`). In TOML either a preset name, `body = "winter"`,
     /// or a table with an optional `preset` key plus overrides.
     #[serde(deserialize_with = "deserialize_body")]
     pub body: Body,
@@ -448,21 +457,10 @@ fn invalid(name: &str, value: impl ToString, valid: &str) -> SimError {
     }
 }
 
-fn check_range(name: &str, v: f64, ok: bool, valid: &str) -> Result<()> {
-    if v.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(invalid(name, Num(v), valid))
-    }
-}
-
 /// Largest number of steps a run may have (guards against a typo such as `--duration 1e12`);
 /// see [`crate::limits`] for every limit.
 pub use crate::limits::MAX_STEPS;
-use crate::limits::{
-    MAX_COP_POWER, MAX_COP_WEIGHT, MAX_DURATION_S, MAX_HORIZON_S, MAX_HORIZON_STEPS,
-    MAX_NOISE_SIGMA, MAX_NQR_WORK, MAX_SCENARIO_BYTES, MAX_SENSOR_SIGMA, TORQUE_WEIGHT_RANGE,
-};
+use crate::limits::{MAX_HORIZON_STEPS, MAX_NQR_WORK, MAX_SCENARIO_BYTES};
 use posture_model::Num;
 
 impl Scenario {
@@ -518,16 +516,10 @@ impl Scenario {
         let t = &self.timing;
         let dt = t.dt_s;
         let c = &self.controller;
-        posture_model::check_dt_s("timing.dt_s", dt)?;
-        check_range(
-            "timing.duration_s",
-            t.duration_s,
-            t.duration_s >= dt && t.duration_s <= MAX_DURATION_S,
-            &format!(
-                "a number of seconds in [timing.dt_s = {}, {MAX_DURATION_S}] (at least one step)",
-                Num(dt)
-            ),
-        )?;
+        // Every setting's range (crate::settings; dt before duration, whose lower limit it is).
+        for setting in crate::settings::SETTINGS {
+            setting.check(self)?;
+        }
         if t.duration_s / dt > MAX_STEPS {
             return Err(invalid(
                 "timing.duration_s",
@@ -539,57 +531,6 @@ impl Scenario {
             ));
         }
         self.delays()?;
-        check_range(
-            "noise.sigma",
-            self.noise.sigma,
-            self.noise.sigma >= 0.0 && self.noise.sigma <= MAX_NOISE_SIGMA,
-            &format!("a number in [0, {MAX_NOISE_SIGMA}] (dimensionless)"),
-        )?;
-        check_range(
-            "noise.sensor_sigma",
-            self.noise.sensor_sigma,
-            self.noise.sensor_sigma >= 0.0 && self.noise.sensor_sigma <= MAX_SENSOR_SIGMA,
-            &format!("a number in [0, {MAX_SENSOR_SIGMA}] (dimensionless)"),
-        )?;
-        check_range(
-            "noise.tau_s",
-            self.noise.tau_s,
-            self.noise.tau_s > 0.0 && self.noise.tau_s <= 100.0,
-            "a number of seconds in (0, 100]",
-        )?;
-        check_range(
-            "controller.q",
-            c.q,
-            c.q >= 0.0 && c.q <= MAX_COP_WEIGHT,
-            &format!("a number in [0, {}]", Num(MAX_COP_WEIGHT)),
-        )?;
-        let (rlo, rhi) = TORQUE_WEIGHT_RANGE;
-        let torque_weight = format!("a number in [{}, {}]", Num(rlo), Num(rhi));
-        check_range(
-            "controller.r1",
-            c.r1,
-            c.r1 >= rlo && c.r1 <= rhi,
-            &torque_weight,
-        )?;
-        check_range(
-            "controller.r2",
-            c.r2,
-            c.r2 >= rlo && c.r2 <= rhi,
-            &torque_weight,
-        )?;
-        if c.cop_power < 2 || !c.cop_power.is_multiple_of(2) || c.cop_power > MAX_COP_POWER {
-            return Err(invalid(
-                "controller.cop_power",
-                c.cop_power,
-                &format!("an even integer in [2, {MAX_COP_POWER}]"),
-            ));
-        }
-        check_range(
-            "controller.horizon_s",
-            c.horizon_s,
-            c.horizon_s > 0.0 && c.horizon_s <= MAX_HORIZON_S,
-            &format!("a number of seconds in (0, {MAX_HORIZON_S}]"),
-        )?;
         let n = c.horizon_s / dt;
         if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
             return Err(invalid(

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use posture_io::forceplate::{
     analyze_recording, detect_format, read_bds, read_c3d, read_table, CopColumns, CopRecording,
     Delimiter, FileFormat, LengthUnit, RateSource, TableOptions, TrialAnalysis,
@@ -22,30 +22,6 @@ pub const EXAMPLES: &str = "Examples:
   posture-cli analyze trial.c3d                                  # force platform 1 (type 2 or 4), AP = plate x
   posture-cli analyze walkway.c3d --plate 2 --csv summary.csv";
 
-/// File format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// BDS text (Santos & Duarte 2016): tab-separated, COPx (AP) and COPy (ML) in cm.
-    Bds,
-    /// Comma-separated with a header line.
-    Csv,
-    /// Tab-separated with a header line.
-    Tsv,
-    /// C3D force platform (type 2 or 4, see --plate): AP = the plate's x axis.
-    C3d,
-}
-
-/// Unit of COP columns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Units {
-    /// Metres.
-    M,
-    /// Centimetres.
-    Cm,
-    /// Millimetres.
-    Mm,
-}
-
 /// Arguments of `analyze`.
 #[derive(Debug, Clone, Args)]
 pub struct AnalyzeArgs {
@@ -55,7 +31,7 @@ pub struct AnalyzeArgs {
     /// File format (default: c3d for `.c3d` files or a C3D header, bds for a file whose first
     /// line is the BDS header, else csv for `.csv` files and tsv otherwise).
     #[arg(long, value_enum)]
-    pub format: Option<Format>,
+    pub format: Option<FileFormat>,
     /// AP COP column (csv/tsv).
     #[arg(long, value_name = "COL", requires = "cop_ml", conflicts_with_all = ["forces", "moments"])]
     pub cop_ap: Option<String>,
@@ -92,7 +68,7 @@ pub struct AnalyzeArgs {
     pub origin_offset: Option<Vec<f64>>,
     /// Unit of the COP columns.
     #[arg(long, value_enum, default_value = "mm")]
-    pub units: Units,
+    pub units: LengthUnit,
     /// Time column (s); default: the first column whose name starts with "time".
     #[arg(long, value_name = "COL")]
     pub time: Option<String>,
@@ -115,25 +91,12 @@ pub struct AnalyzeArgs {
     pub plot: Option<PathBuf>,
 }
 
-pub(crate) fn detect(path: &std::path::Path) -> Format {
-    match detect_format(path) {
-        FileFormat::Bds => Format::Bds,
-        FileFormat::Csv => Format::Csv,
-        FileFormat::Tsv => Format::Tsv,
-        FileFormat::C3d => Format::C3d,
-    }
-}
-
 fn table_options(a: &AnalyzeArgs, delimiter: Delimiter) -> anyhow::Result<TableOptions> {
     let columns = match (&a.cop_ap, &a.cop_ml, &a.forces, &a.moments) {
         (Some(ap), Some(ml), _, _) => CopColumns::Cop {
             ap: ap.clone(),
             ml: ml.clone(),
-            units: match a.units {
-                Units::M => LengthUnit::M,
-                Units::Cm => LengthUnit::Cm,
-                Units::Mm => LengthUnit::Mm,
-            },
+            units: a.units,
         },
         (_, _, Some(f), Some(m)) => {
             let off = a.origin_offset.clone().unwrap_or(vec![0.0; 3]);
@@ -180,17 +143,17 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         let inputs: Vec<(&str, PathBuf)> = a.files.iter().map(|f| ("FILE", f.clone())).collect();
         crate::outputs::distinct(&inputs, &outputs)?;
     }
-    let formats: Vec<Format> = a
+    let formats: Vec<FileFormat> = a
         .files
         .iter()
-        .map(|f| a.format.unwrap_or_else(|| detect(f)))
+        .map(|f| a.format.unwrap_or_else(|| detect_format(f)))
         .collect();
     if let Some(p) = a.plate {
         if let Some((f, _)) = a
             .files
             .iter()
             .zip(&formats)
-            .find(|(_, &fmt)| fmt != Format::C3d)
+            .find(|(_, &fmt)| fmt != FileFormat::C3d)
         {
             return Err(InputError(format!(
                 "--plate {p} selects a force platform of C3D files; {} is not one (give --format c3d \
@@ -203,10 +166,10 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
     let mut recordings: Vec<(CopRecording, TrialAnalysis)> = Vec::with_capacity(a.files.len());
     for (f, fmt) in a.files.iter().zip(&formats) {
         let rec = match fmt {
-            Format::Bds => read_bds(f)?,
-            Format::Csv => read_table(f, &table_options(a, Delimiter::Comma)?)?,
-            Format::Tsv => read_table(f, &table_options(a, Delimiter::Tab)?)?,
-            Format::C3d => read_c3d(f, usize::from(a.plate.unwrap_or(1)))?,
+            FileFormat::Bds => read_bds(f)?,
+            FileFormat::Csv => read_table(f, &table_options(a, Delimiter::Comma)?)?,
+            FileFormat::Tsv => read_table(f, &table_options(a, Delimiter::Tab)?)?,
+            FileFormat::C3d => read_c3d(f, usize::from(a.plate.unwrap_or(1)))?,
         };
         let t = analyze_recording(&rec)?;
         recordings.push((rec, t));

@@ -16,7 +16,7 @@ use posture_sim::fit::{
 };
 use posture_sim::Scenario;
 
-use super::analyze::{detect, Format, Units};
+use posture_io::forceplate::{detect_format, FileFormat};
 use crate::args::SimulateArgs;
 use crate::{InputError, Interrupted};
 
@@ -80,7 +80,7 @@ pub struct FitFlags {
     pub output: Option<PathBuf>,
     /// Recording format (default: bds for the BDS header, else csv for .csv, tsv otherwise).
     #[arg(long, value_enum)]
-    pub format: Option<Format>,
+    pub format: Option<FileFormat>,
     /// AP COP column (csv/tsv).
     #[arg(long, value_name = "COL")]
     pub cop_ap: Option<String>,
@@ -89,7 +89,7 @@ pub struct FitFlags {
     pub cop_ml: Option<String>,
     /// Unit of the COP columns (csv/tsv).
     #[arg(long, value_enum, default_value = "mm")]
-    pub units: Units,
+    pub units: LengthUnit,
     /// Sampling rate of csv/tsv recordings, Hz (instead of a time column).
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
@@ -147,7 +147,7 @@ fn reject_single_run_flags(a: &SimulateArgs) -> anyhow::Result<()> {
         (a.csv.is_some(), "--csv"),
         (a.out.is_some(), "--out"),
         (
-            a.duration.is_some(),
+            a.settings.duration.is_some(),
             "--duration (a fit runs as long as the longest recording)",
         ),
         (
@@ -173,11 +173,7 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
             columns: CopColumns::Cop {
                 ap: ap.clone(),
                 ml: ml.clone(),
-                units: match f.units {
-                    Units::M => LengthUnit::M,
-                    Units::Cm => LengthUnit::Cm,
-                    Units::Mm => LengthUnit::Mm,
-                },
+                units: f.units,
             },
             rate: match f.rate {
                 Some(r) => RateSource::Fixed(r),
@@ -185,11 +181,11 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
             },
         })
     };
-    let rec = match f.format.unwrap_or_else(|| detect(path)) {
-        Format::Bds => read_bds(path)?,
-        Format::Csv => read_table(path, &table(Delimiter::Comma)?)?,
-        Format::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
-        Format::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
+    let rec = match f.format.unwrap_or_else(|| detect_format(path)) {
+        FileFormat::Bds => read_bds(path)?,
+        FileFormat::Csv => read_table(path, &table(Delimiter::Comma)?)?,
+        FileFormat::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
+        FileFormat::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
     };
     Ok(rec.into_recorded_trial())
 }
@@ -218,7 +214,7 @@ pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial
         .map(|p| read_trial(f, p))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let mut scenario = super::simulate::scenario_from_args(&a.sim)?;
-    if a.sim.dt.is_none() {
+    if a.sim.settings.dt.is_none() {
         // One simulated step per recorded sample, so the two are compared at the same rate.
         scenario.timing.dt_s = 1.0 / trials[0].rate_hz;
     }

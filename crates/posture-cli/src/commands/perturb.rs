@@ -3,14 +3,14 @@
 
 use std::fmt::Write as _;
 
-use clap::{ArgMatches, Args, FromArgMatches, ValueEnum};
+use clap::{ArgMatches, Args, FromArgMatches};
 use posture_io::figures::sweep::render_sweep;
 use posture_io::figures::Staged;
 use posture_sim::sweep::{run_sweep, SweepResult, SweepSpec};
 use posture_sim::{ControllerKind, PerturbationChannel, PerturbationKind, Scenario};
 use serde_json::json;
 
-use crate::args::{ControllerArg, SimulateArgs};
+use crate::args::SimulateArgs;
 use crate::InputError;
 
 /// Examples of `perturb --help`.
@@ -24,39 +24,15 @@ Each run lasts --start + --duration + --window seconds unless --run-duration is 
 controller the magnitudes run in increasing |magnitude| and stop after the first that falls.
 With --seeds N > 1 the table and JSON give the mean over the N seeds (fell: any seed fell).";
 
-/// `--channel`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ChannelArg {
-    /// Ankle joint torque, N m.
-    Ankle,
-    /// Hip joint torque, N m.
-    Hip,
-    /// Support-surface (platform) acceleration, m/s^2, positive anterior.
-    Platform,
-}
-
-/// `--kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum KindArg {
-    /// Constant over the window, zero after.
-    Pulse,
-    /// Constant from the start on.
-    Step,
-    /// Linear from 0 to the magnitude over the window, then held.
-    Ramp,
-    /// A sine of --frequency over the window.
-    Sine,
-}
-
 /// The sweep's own flags.
 #[derive(Debug, Clone, Args)]
 pub struct SweepFlags {
     /// What the perturbation acts on.
     #[arg(long, value_name = "CHANNEL")]
-    pub channel: ChannelArg,
+    pub channel: PerturbationChannel,
     /// Its time course.
     #[arg(long, value_name = "KIND", default_value = "pulse")]
-    pub kind: KindArg,
+    pub kind: PerturbationKind,
     /// The perturbation's duration, s.
     #[arg(
         id = "perturb_duration",
@@ -93,7 +69,7 @@ pub struct SweepFlags {
         value_delimiter = ',',
         default_value = "lqr,nqr"
     )]
-    pub controllers: Vec<ControllerArg>,
+    pub controllers: Vec<ControllerKind>,
     /// Response time after the perturbation's window, s (sets the run's duration unless
     /// --run-duration is given).
     #[arg(
@@ -152,29 +128,12 @@ impl Args for PerturbArgs {
     }
 }
 
-fn channel(c: ChannelArg) -> PerturbationChannel {
-    match c {
-        ChannelArg::Ankle => PerturbationChannel::Ankle,
-        ChannelArg::Hip => PerturbationChannel::Hip,
-        ChannelArg::Platform => PerturbationChannel::Platform,
-    }
-}
-
-fn kind(k: KindArg) -> PerturbationKind {
-    match k {
-        KindArg::Pulse => PerturbationKind::Pulse,
-        KindArg::Step => PerturbationKind::Step,
-        KindArg::Ramp => PerturbationKind::Ramp,
-        KindArg::Sine => PerturbationKind::Sine,
-    }
-}
-
 /// The flags of `simulate` that mean nothing for a sweep.
 fn reject_single_run_flags(a: &SimulateArgs) -> anyhow::Result<()> {
     let bad = [
         (a.csv.is_some(), "--csv"),
         (a.out.is_some(), "--out"),
-        (a.controller.is_some(), "--controller (use --controllers)"),
+        (a.settings.controller.is_some(), "--controller (use --controllers)"),
         (
             !a.perturb.is_empty(),
             "--perturb (the sweep sets the perturbation)",
@@ -201,7 +160,7 @@ pub fn sweep_from_args(a: &PerturbArgs) -> anyhow::Result<(Scenario, SweepSpec)>
         .into());
     }
     let mut scenario = super::simulate::scenario_from_args(&a.sim)?;
-    if a.sim.duration.is_none() {
+    if a.sim.settings.duration.is_none() {
         let d = f.start + f.perturb_duration + f.window;
         if d.is_finite() && d > 0.0 {
             scenario.timing.duration_s = d;
@@ -210,15 +169,14 @@ pub fn sweep_from_args(a: &PerturbArgs) -> anyhow::Result<(Scenario, SweepSpec)>
     scenario.perturbation.clear();
     scenario.validate()?;
     let mut controllers: Vec<ControllerKind> = Vec::new();
-    for c in &f.controllers {
-        let k: ControllerKind = (*c).into();
+    for &k in &f.controllers {
         if !controllers.contains(&k) {
             controllers.push(k);
         }
     }
     let spec = SweepSpec {
-        channel: channel(f.channel),
-        kind: kind(f.kind),
+        channel: f.channel,
+        kind: f.kind,
         start_s: f.start,
         duration_s: f.perturb_duration,
         frequency_hz: f.frequency,

@@ -45,33 +45,11 @@ pub fn scenario_from_args(a: &SimulateArgs) -> anyhow::Result<Scenario> {
     } else {
         None
     };
-    let initial_state = a.initial_state;
     let overrides = Overrides {
         body,
-        delay: a.delay,
-        sensory_delay: a.sensory_delay,
-        motor_delay: a.motor_delay,
-        noise: a.noise,
-        noise_input: a.noise_input.map(Into::into),
-        sensor_noise: a.sensor_noise,
-        noise_tau: a.noise_tau,
-        controller: a.controller.map(Into::into),
-        q: a.q,
-        r1: a.r1,
-        r2: a.r2,
-        cop_power: a.cop_power,
-        horizon: a.horizon,
-        dt: a.dt,
-        duration: a.duration,
-        plant: a.plant.map(Into::into),
-        base_of_support: a.base_of_support.map(Into::into),
-        estimator: a.estimator.map(Into::into),
-        seed: a.seed,
-        initial_state,
-        activation: a.activation.map(Into::into),
-        activation_tau: a.activation_tau,
-        pade_order: a.pade_order,
+        initial_state: a.initial_state,
         perturbation: perturbations(&a.perturb)?,
+        ..a.settings.0.clone()
     };
     overrides.apply(&mut s)?;
     Ok(s)

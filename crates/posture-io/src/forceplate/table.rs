@@ -26,12 +26,16 @@ impl Delimiter {
 
 /// Unit of COP columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum LengthUnit {
     /// Metres.
+    #[cfg_attr(feature = "clap", value(help = "Metres"))]
     M,
     /// Centimetres.
+    #[cfg_attr(feature = "clap", value(help = "Centimetres"))]
     Cm,
     /// Millimetres.
+    #[cfg_attr(feature = "clap", value(help = "Millimetres"))]
     Mm,
 }
 

@@ -80,48 +80,23 @@ class Body:
     def __eq__(self, other: object) -> bool: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
-_Noise = Literal["state", "torque"]
-_Controller = Literal["nqr", "lqr", "lqg"]
-_Plant = Literal["linear", "nonlinear"]
-_Estimator = Literal["kalman", "exact"]
-
-_BaseOfSupport = Literal["check", "ignore"]
-
 class _ScenarioKeywords(TypedDict, total=False):
     """The keywords of ``Scenario(...)``, ``Scenario.replace(...)`` and ``simulate(...)``: the
     library's one override type (``posture_sim::Overrides``), named as the CLI's flags."""
 
     body: Body | str | None
     delay: float | None
-    sensory_delay: float | None
-    motor_delay: float | None
-    noise: float | None
-    noise_input: _Noise | None
-    sensor_noise: float | None
-    noise_tau: float | None
-    controller: _Controller | None
-    q: float | None
-    r1: float | None
-    r2: float | None
-    cop_power: int | None
-    horizon: float | None
-    dt: float | None
-    duration: float | None
-    plant: _Plant | None
-    base_of_support: _BaseOfSupport | None
-    estimator: _Estimator | None
-    seed: int | None
+    # BEGIN GENERATED settings keywords (posture-sim/tests/generated.rs; UPDATE_GENERATED=1 rewrites)
+    # END GENERATED settings keywords
     initial_state: _ArrayLike | None
-    activation: bool | None
-    activation_tau: float | None
-    pade_order: int | None
     perturbations: Sequence[str | dict[str, Any]] | None
 
 @final
 class Scenario:
-    """A validated closed-loop scenario (keywords mirror ``posture-cli simulate``'s flags;
-    an unknown keyword or an invalid value is a ValueError naming it). The default is the
-    young adult of ``posture-cli simulate``."""
+    """A validated closed-loop scenario (keywords are ``posture-cli simulate``'s flags,
+    ``noise_tau`` for ``--noise-tau``; an unknown keyword or an invalid value is a ValueError
+    naming it). The default is the young adult of ``posture-cli simulate``; each setting's
+    keyword is also its getter (see :func:`settings`)."""
 
     def __init__(self, **kwargs: Unpack[_ScenarioKeywords]) -> None: ...
     def replace(self, **kwargs: Unpack[_ScenarioKeywords]) -> Scenario:
@@ -137,54 +112,11 @@ class Scenario:
         as the CLI's JSON."""
     @property
     def body(self) -> Body: ...
-    @property
-    def sensory_delay(self) -> float:
-        """s"""
-    @property
-    def motor_delay(self) -> float:
-        """s"""
-    @property
-    def noise(self) -> float: ...
-    @property
-    def noise_input(self) -> str: ...
-    @property
-    def sensor_noise(self) -> float: ...
-    @property
-    def controller(self) -> str: ...
-    @property
-    def q(self) -> float: ...
-    @property
-    def r1(self) -> float: ...
-    @property
-    def r2(self) -> float: ...
-    @property
-    def cop_power(self) -> int: ...
-    @property
-    def horizon(self) -> float:
-        """s"""
-    @property
-    def dt(self) -> float:
-        """s"""
-    @property
-    def duration(self) -> float:
-        """s"""
-    @property
-    def plant(self) -> str: ...
-    @property
-    def estimator(self) -> str: ...
-    @property
-    def seed(self) -> int: ...
+    # BEGIN GENERATED settings getters (posture-sim/tests/generated.rs; UPDATE_GENERATED=1 rewrites)
+    # END GENERATED settings getters
     @property
     def initial_state(self) -> tuple[float, float, float, float]:
         """rad, rad, rad/s, rad/s"""
-    @property
-    def activation(self) -> bool:
-        """Whether the LQR's plant has muscle activation."""
-    @property
-    def activation_tau(self) -> float:
-        """s (LQG, and LQR with ``activation``)"""
-    @property
-    def pade_order(self) -> int: ...
     @property
     def steps(self) -> int: ...
     @property
@@ -363,6 +295,11 @@ def care(
     a: _ArrayLike, b: _ArrayLike, q: _ArrayLike, r: _ArrayLike, s: _ArrayLike | None = None
 ) -> tuple[_F64, _F64, float]:
     """CARE with optional cross term ``S``: ``(X, K, residual)``, ``K = R^-1 (B'X + S')``."""
+
+def settings() -> list[dict[str, Any]]:
+    """Every scenario setting (the library's table): ``name`` (keyword and getter), ``flag``,
+    ``key`` (TOML key and path in ``Scenario.to_dict()``), ``unit``, ``doc``, ``default`` (the
+    value in ``Scenario()``) and ``valid`` (the valid values in words)."""
 
 def simulate(scenario: Scenario | None = None, **kwargs: Unpack[_ScenarioKeywords]) -> SimulationResult:
     """Run one scenario (``kwargs``: :class:`Scenario` keywords); releases the GIL."""

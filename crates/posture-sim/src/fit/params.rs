@@ -1,10 +1,12 @@
-//! The scenario parameters a fit can adjust: their names, units, scales, bounds, and how each
-//! is read from and written into a scenario.
+//! The scenario parameters a fit can adjust: each is a scenario setting
+//! ([`crate::settings`], which gives its name, unit and access to the scenario) plus the
+//! fit's scale and bounds.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
 use crate::scenario::Scenario;
+use crate::settings::{self, Setting, Value};
 
 /// A scenario parameter the fit can adjust.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -37,24 +39,26 @@ impl FitParam {
         FitParam::ActivationTau,
     ];
 
-    /// The name used by `--params` and in the reports.
-    pub fn name(self) -> &'static str {
+    /// The setting this parameter is (`delay`: [`settings::DELAY`], both delays at once).
+    pub fn setting(self) -> &'static Setting {
         match self {
-            FitParam::Q => "q",
-            FitParam::Delay => "delay",
-            FitParam::Noise => "noise",
-            FitParam::NoiseTau => "noise_tau",
-            FitParam::SensorNoise => "sensor_noise",
-            FitParam::ActivationTau => "activation_tau",
+            FitParam::Q => &settings::Q,
+            FitParam::Delay => &settings::DELAY,
+            FitParam::Noise => &settings::NOISE,
+            FitParam::NoiseTau => &settings::NOISE_TAU,
+            FitParam::SensorNoise => &settings::SENSOR_NOISE,
+            FitParam::ActivationTau => &settings::ACTIVATION_TAU,
         }
     }
 
-    /// Unit of the value, in words.
+    /// The name used by `--params` and in the reports: the setting's.
+    pub fn name(self) -> &'static str {
+        self.setting().name
+    }
+
+    /// Unit of the value, in words: the setting's.
     pub fn unit(self) -> &'static str {
-        match self {
-            FitParam::Q | FitParam::Noise | FitParam::SensorNoise => "dimensionless",
-            FitParam::Delay | FitParam::NoiseTau | FitParam::ActivationTau => "s",
-        }
+        self.setting().unit.symbol()
     }
 
     /// Parse a name (as [`FitParam::name`]).
@@ -98,31 +102,20 @@ impl FitParam {
 
     /// The parameter's value in a scenario (the delay: the mean of sensory and motor).
     pub fn get(self, s: &Scenario) -> f64 {
-        match self {
-            FitParam::Q => s.controller.q,
-            FitParam::Delay => 0.5 * (s.delays.sensory_s + s.delays.motor_s),
-            FitParam::Noise => s.noise.sigma,
-            FitParam::NoiseTau => s.noise.tau_s,
-            FitParam::SensorNoise => s.noise.sensor_sigma,
-            FitParam::ActivationTau => s.controller.activation_tau_s,
-        }
+        // Every fit parameter is a real-valued setting (tested).
+        self.setting().get(s).as_real().unwrap_or(f64::NAN)
     }
 
     /// Set the parameter in a scenario (a delay rounded to whole steps of `dt`, at least one).
     pub fn set(self, s: &mut Scenario, v: f64) {
-        match self {
-            FitParam::Q => s.controller.q = v,
-            FitParam::Delay => {
-                let dt = s.timing.dt_s;
-                let d = (v / dt).round().max(1.0) * dt;
-                s.delays.sensory_s = d;
-                s.delays.motor_s = d;
-            }
-            FitParam::Noise => s.noise.sigma = v,
-            FitParam::NoiseTau => s.noise.tau_s = v,
-            FitParam::SensorNoise => s.noise.sensor_sigma = v,
-            FitParam::ActivationTau => s.controller.activation_tau_s = v,
-        }
+        let v = if self == FitParam::Delay {
+            let dt = s.timing.dt_s;
+            (v / dt).round().max(1.0) * dt
+        } else {
+            v
+        };
+        // A real value for a real-valued setting: setting it cannot fail.
+        let _ = self.setting().set(s, Value::Real(v));
     }
 }
 
@@ -148,4 +141,22 @@ pub fn parse_params(list: &str) -> Result<Vec<FitParam>> {
         ));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_parameter_is_a_real_setting_of_its_name() {
+        for p in FitParam::ALL {
+            let st = p.setting();
+            assert!(matches!(st.kind, settings::Kind::Real), "{}", st.name);
+            assert_eq!(serde_json::to_value(p).unwrap(), st.name);
+            let mut s = Scenario::default();
+            p.set(&mut s, 0.2);
+            assert_eq!(p.get(&s), 0.2, "{}", st.name);
+            assert_eq!(st.get(&s), Value::Real(0.2), "{}", st.name);
+        }
+    }
 }
