@@ -87,6 +87,27 @@ class _ScenarioKeywords(TypedDict, total=False):
     body: Body | str | None
     delay: float | None
     # BEGIN GENERATED settings keywords (posture-sim/tests/generated.rs; UPDATE_GENERATED=1 rewrites)
+    sensory_delay: float | None
+    motor_delay: float | None
+    noise: float | None
+    noise_input: Literal["state", "torque"] | None
+    noise_tau: float | None
+    sensor_noise: float | None
+    controller: Literal["nqr", "lqr", "lqg"] | None
+    q: float | None
+    r1: float | None
+    r2: float | None
+    cop_power: int | None
+    horizon: float | None
+    dt: float | None
+    duration: float | None
+    plant: Literal["linear", "nonlinear"] | None
+    base_of_support: Literal["check", "ignore"] | None
+    estimator: Literal["kalman", "exact"] | None
+    seed: int | None
+    activation: bool | None
+    activation_tau: float | None
+    pade_order: int | None
     # END GENERATED settings keywords
     initial_state: _ArrayLike | None
     perturbations: Sequence[str | dict[str, Any]] | None
@@ -113,6 +134,69 @@ class Scenario:
     @property
     def body(self) -> Body: ...
     # BEGIN GENERATED settings getters (posture-sim/tests/generated.rs; UPDATE_GENERATED=1 rewrites)
+    @property
+    def sensory_delay(self) -> float:
+        """Sensory delay: the controller sees the state this long ago (overrides delay), s. Default 0.1."""
+    @property
+    def motor_delay(self) -> float:
+        """Motor delay: a command acts this long after it is issued (overrides delay), s. Default 0.1."""
+    @property
+    def noise(self) -> float:
+        """Process-noise level sigma: with noise_input torque the stationary SD of the motor noise in M g L, with state the paper's ||epsilon|| at dt = 0.1 s (dimensionless). Default 0.002."""
+    @property
+    def noise_input(self) -> Literal["state", "torque"]:
+        """Where the process noise enters: torque (band-limited motor noise, on the command) or state (white, on the four states; li2012's). Default "torque"."""
+    @property
+    def noise_tau(self) -> float:
+        """Time constant of the first-order low-pass that band-limits the torque noise (noise_input torque), s. Default 2."""
+    @property
+    def sensor_noise(self) -> float:
+        """Standard deviation of the white noise added to each delayed measurement sample (dimensionless). Default 0."""
+    @property
+    def controller(self) -> Literal["nqr", "lqr", "lqg"]:
+        """Controller: lqr, nqr (quartic-COP MPC; it has no muscle activation, so choosing it turns activation off) or lqg (the second paper's). Default "lqr"."""
+    @property
+    def q(self) -> float:
+        """COP weight q of the controller's cost (dimensionless). Default 0.02."""
+    @property
+    def r1(self) -> float:
+        """Ankle-torque weight r1 of the controller's cost (dimensionless). Default 1."""
+    @property
+    def r2(self) -> float:
+        """Hip-torque weight r2 of the controller's cost (dimensionless). Default 1."""
+    @property
+    def cop_power(self) -> int:
+        """Even power p of the NQR's COP cost q COP^p. Default 4."""
+    @property
+    def horizon(self) -> float:
+        """NQR look-ahead (a whole number of steps of dt), s. Default 4."""
+    @property
+    def dt(self) -> float:
+        """Sampling interval (it must divide the delays), s. Default 0.01."""
+    @property
+    def duration(self) -> float:
+        """Simulated duration, s. Default 60."""
+    @property
+    def plant(self) -> Literal["linear", "nonlinear"]:
+        """Plant: nonlinear (RK4, can fall) or linear (the paper's). Default "nonlinear"."""
+    @property
+    def base_of_support(self) -> Literal["check", "ignore"]:
+        """The COP leaving the foot: check (a fall on both plants) or ignore (the linear plant goes on, as the paper's did). Default "check"."""
+    @property
+    def estimator(self) -> Literal["kalman", "exact"]:
+        """Estimator: kalman (steady-state Kalman filter, then the exact predictor) or exact (the delayed measurement taken as exact). Default "kalman"."""
+    @property
+    def seed(self) -> int:
+        """Seed of the noise generator. Default 0."""
+    @property
+    def activation(self) -> bool:
+        """Muscle activation for the LQR: a first-order lag of activation_tau between the delayed command and the joint torque, modelled by the LQR and its Kalman predictor (the LQG always has it, the NQR never). Default True."""
+    @property
+    def activation_tau(self) -> float:
+        """Muscle activation time constant (the LQG, and the LQR with activation), s. Default 0.4."""
+    @property
+    def pade_order(self) -> int:
+        """Order of the Pade approximation of the delay in the LQG's design model (the plant applies the true delay). Default 4."""
     # END GENERATED settings getters
     @property
     def initial_state(self) -> tuple[float, float, float, float]:

@@ -387,6 +387,7 @@ impl Setting {
     fn kind_words(&self) -> String {
         match self.kind {
             Kind::Real => "a number".into(),
+            Kind::Int { max } if max == u64::MAX => "an integer >= 0".into(),
             Kind::Int { max } => format!("an integer in [0, {max}]"),
             Kind::Bool => "true or false".into(),
             Kind::Choice(c) => format!("one of {}", c.names().join(", ")),
