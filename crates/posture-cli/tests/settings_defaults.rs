@@ -60,15 +60,16 @@ fn as_json(v: Value) -> serde_json::Value {
 }
 
 fn flags() -> Vec<&'static Setting> {
-    std::iter::once(&DELAY).chain(SETTINGS.iter().copied()).collect()
+    std::iter::once(&DELAY)
+        .chain(SETTINGS.iter().copied())
+        .collect()
 }
 
 #[test]
 fn help_json_and_the_library_agree_on_every_default() {
     assert!(bin().exists());
     let help = stdout(&["simulate", "--help"]);
-    let json: serde_json::Value =
-        serde_json::from_str(&stdout(&["simulate", "--json"])).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&stdout(&["simulate", "--json"])).unwrap();
     let sc = &json["scenario"];
     let default = Scenario::default();
     assert_eq!(serde_json::to_value(&default).unwrap(), *sc);
@@ -88,7 +89,12 @@ fn help_json_and_the_library_agree_on_every_default() {
             continue;
         }
         let at = st.key.split('.').fold(sc, |j, k| &j[k]);
-        assert_eq!(*at, as_json(v), "{}: --json against Scenario::default()", st.name);
+        assert_eq!(
+            *at,
+            as_json(v),
+            "{}: --json against Scenario::default()",
+            st.name
+        );
     }
     // The body is not a table setting; its help states the default scenario's too.
     assert!(
@@ -146,11 +152,7 @@ fn a_choice_flag_takes_the_names_of_its_setting() {
                 // `poles` designs without simulating; a choice it cannot design for is an
                 // error naming a setting, never a parse error.
                 let e = common::stderr(&o);
-                assert!(
-                    !e.contains("invalid value"),
-                    "{} {name}: {e}",
-                    st.flag()
-                );
+                assert!(!e.contains("invalid value"), "{} {name}: {e}", st.flag());
             }
             let o = run(&["simulate", &st.flag(), "nonsense"]);
             assert_eq!(o.status.code(), Some(2), "{}", st.flag());

@@ -60,10 +60,16 @@ pub enum PerturbationKind {
     #[cfg_attr(feature = "clap", value(help = "Constant from the start on"))]
     Step,
     /// Linear from 0 to the magnitude over the window, then held.
-    #[cfg_attr(feature = "clap", value(help = "Linear from 0 to the magnitude over the window, then held"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "Linear from 0 to the magnitude over the window, then held")
+    )]
     Ramp,
     /// A sine of the given frequency over the window, zero after.
-    #[cfg_attr(feature = "clap", value(help = "A sine of --frequency over the window"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "A sine of --frequency over the window")
+    )]
     Sine,
 }
 
@@ -79,7 +85,10 @@ pub enum PerturbationChannel {
     #[cfg_attr(feature = "clap", value(help = "Hip joint torque, N m"))]
     Hip,
     /// Horizontal support-surface acceleration, m/s², positive anterior.
-    #[cfg_attr(feature = "clap", value(help = "Support-surface (platform) acceleration, m/s^2, positive anterior"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "Support-surface (platform) acceleration, m/s^2, positive anterior")
+    )]
     Platform,
 }
 

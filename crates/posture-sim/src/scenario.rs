@@ -19,7 +19,10 @@ pub enum NoiseInput {
     /// White Gaussian noise on the four dimensionless plant states (the paper's `ε`); per-step
     /// standard deviation `σ sqrt(dt / 0.1 s)`.
     #[default]
-    #[cfg_attr(feature = "clap", value(help = "White noise on the four dimensionless states (the paper's)"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "White noise on the four dimensionless states (the paper's)")
+    )]
     State,
     /// Band-limited joint-torque (motor) noise: a first-order low-pass of time constant
     /// `tau_s` whose stationary standard deviation is `σ` (in `M g L`), held over each step.
@@ -34,15 +37,26 @@ pub enum NoiseInput {
 pub enum ControllerKind {
     /// Receding-horizon MPC with the quartic COP cost (the first paper's NQR).
     #[default]
-    #[cfg_attr(feature = "clap", value(help = "Receding-horizon MPC with the quartic COP cost (the first paper's NQR)"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "Receding-horizon MPC with the quartic COP cost (the first paper's NQR)")
+    )]
     Nqr,
     /// Infinite-horizon LQR with the quadratic COP cost.
-    #[cfg_attr(feature = "clap", value(help = "Infinite-horizon LQR with the quadratic COP cost"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "Infinite-horizon LQR with the quadratic COP cost")
+    )]
     Lqr,
     /// The second paper's continuous-time LQG (Mihelj, Munih & Ponikvar 2003): regulator
     /// and Kalman-Bucy observer designed on the plant extended with the muscle activation
     /// and a Padé approximation of the delay, run at `dt` (see [`crate::lqg`]).
-    #[cfg_attr(feature = "clap", value(help = "The second paper's continuous-time LQG (activation + Pade delay model, Kalman-Bucy observer on angles, rates and ankle torque)"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            help = "The second paper's continuous-time LQG (activation + Pade delay model, Kalman-Bucy observer on angles, rates and ankle torque)"
+        )
+    )]
     Lqg,
 }
 
@@ -60,10 +74,16 @@ impl ControllerKind {
 pub enum EstimatorKind {
     /// Steady-state Kalman filter for the delayed measurement, then the exact predictor.
     #[default]
-    #[cfg_attr(feature = "clap", value(help = "Steady-state Kalman filter, then the exact predictor"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "Steady-state Kalman filter, then the exact predictor")
+    )]
     Kalman,
     /// The delayed measurement taken as exact, then the exact predictor.
-    #[cfg_attr(feature = "clap", value(help = "The delayed measurement taken as exact, then the exact predictor"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The delayed measurement taken as exact, then the exact predictor")
+    )]
     Exact,
 }
 
@@ -73,11 +93,17 @@ pub enum EstimatorKind {
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PlantKind {
     /// The linear discrete model (the paper's).
-    #[cfg_attr(feature = "clap", value(help = "The linear discrete model (the paper's)"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The linear discrete model (the paper's)")
+    )]
     Linear,
     /// The full nonlinear dynamics (RK4, torque held over each step) and the nonlinear COP.
     #[default]
-    #[cfg_attr(feature = "clap", value(help = "The full nonlinear dynamics (RK4); it can fall"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The full nonlinear dynamics (RK4); it can fall")
+    )]
     Nonlinear,
 }
 
@@ -230,11 +256,17 @@ impl Default for ControllerSpec {
 pub enum BaseOfSupport {
     /// The COP leaving `[heel_x, toe_x]` is a fall on both plants (default).
     #[default]
-    #[cfg_attr(feature = "clap", value(help = "The COP leaving the foot is a fall on both plants"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The COP leaving the foot is a fall on both plants")
+    )]
     Check,
     /// The linear plant continues past the foot's edge, as the first paper did (the summary
     /// says so); the nonlinear plant still falls, since its COP cannot leave the foot.
-    #[cfg_attr(feature = "clap", value(help = "The linear plant continues past the foot's edge (the paper's simulations)"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The linear plant continues past the foot's edge (the paper's simulations)")
+    )]
     Ignore,
 }
 

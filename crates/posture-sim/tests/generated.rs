@@ -146,7 +146,11 @@ fn a_stale_block_is_reported() {
     let dir = std::env::temp_dir().join(format!("posture-generated-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("x.txt");
-    std::fs::write(&f, "a\n# BEGIN GENERATED t (see)\nold\n# END GENERATED t\nz\n").unwrap();
+    std::fs::write(
+        &f,
+        "a\n# BEGIN GENERATED t (see)\nold\n# END GENERATED t\nz\n",
+    )
+    .unwrap();
     if std::env::var_os("UPDATE_GENERATED").is_none() {
         assert!(check(&f, "t", "new\n").is_some());
     }

@@ -16,9 +16,9 @@ use posture_sim::fit::{
 };
 use posture_sim::Scenario;
 
-use posture_io::forceplate::{detect_format, FileFormat};
 use crate::args::SimulateArgs;
 use crate::{InputError, Interrupted};
+use posture_io::forceplate::{detect_format, FileFormat};
 
 /// Examples of `fit --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -39,9 +39,9 @@ pub struct FitFlags {
     /// Force-plate recordings (BDS text, CSV, TSV or C3D) of one subject and condition.
     #[arg(value_name = "FILE", required = true)]
     pub files: Vec<PathBuf>,
-    /// Parameters to fit, comma separated: q, delay (each way, s), noise, noise_tau (torque
-    /// noise only), sensor_noise, activation_tau (with muscle activation only).
-    #[arg(long, value_name = "P1,P2", default_value = "q,delay,noise")]
+    /// Parameters to fit, comma separated (the help text is `params_help`: the settings the
+    /// fit can adjust, from the library).
+    #[arg(long, value_name = "P1,P2", default_value = "q,delay,noise", help = params_help())]
     pub params: String,
     /// Bounds NAME=LO:HI of a parameter (repeatable), overriding the defaults (q 0.01:1000,
     /// delay dt:0.25 s, noise 1e-5:0.1, noise_tau 0.01:100 s, sensor_noise 1e-6:0.1,
@@ -96,6 +96,19 @@ pub struct FitFlags {
     /// Force platform of a C3D file (1 = the first).
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
     pub plate: u16,
+}
+
+/// The names of the fit's parameters (the names of their settings).
+fn fit_param_names() -> String {
+    FitParam::ALL.map(FitParam::name).join(", ")
+}
+
+/// The help of `--params`.
+fn params_help() -> String {
+    format!(
+        "Parameters to fit, comma separated: {} (the settings of those names; delay: both delays, each way, s; noise_tau needs torque noise, activation_tau muscle activation)",
+        fit_param_names()
+    )
 }
 
 /// Arguments of `fit`: the scenario flags of `simulate` (the base scenario) and the fit's.
@@ -193,7 +206,8 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
 fn parse_bound(s: &str) -> anyhow::Result<(FitParam, f64, f64)> {
     let bad = || {
         InputError(format!(
-            "invalid --bound = {s}: NAME=LO:HI with NAME one of q, delay, noise, noise_tau, sensor_noise, activation_tau and LO < HI numbers"
+            "invalid --bound = {s}: NAME=LO:HI with NAME one of {} and LO < HI numbers",
+            fit_param_names()
         ))
     };
     let (name, range) = s.split_once('=').ok_or_else(bad)?;

@@ -133,7 +133,10 @@ fn reject_single_run_flags(a: &SimulateArgs) -> anyhow::Result<()> {
     let bad = [
         (a.csv.is_some(), "--csv"),
         (a.out.is_some(), "--out"),
-        (a.settings.controller.is_some(), "--controller (use --controllers)"),
+        (
+            a.settings.controller.is_some(),
+            "--controller (use --controllers)",
+        ),
         (
             !a.perturb.is_empty(),
             "--perturb (the sweep sets the perturbation)",

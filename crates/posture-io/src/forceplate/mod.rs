@@ -205,7 +205,12 @@ pub fn recording_sdf(
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum FileFormat {
     /// BDS text ([`read_bds`]).
-    #[cfg_attr(feature = "clap", value(help = "BDS text (Santos & Duarte 2016): tab-separated, COPx (AP) and COPy (ML) in cm"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            help = "BDS text (Santos & Duarte 2016): tab-separated, COPx (AP) and COPy (ML) in cm"
+        )
+    )]
     Bds,
     /// Comma-separated table ([`read_table`]).
     #[cfg_attr(feature = "clap", value(help = "Comma-separated with a header line"))]
@@ -214,7 +219,10 @@ pub enum FileFormat {
     #[cfg_attr(feature = "clap", value(help = "Tab-separated with a header line"))]
     Tsv,
     /// C3D ([`read_c3d`]).
-    #[cfg_attr(feature = "clap", value(help = "C3D force platform (type 2 or 4, see --plate): AP = the plate's x axis"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "C3D force platform (type 2 or 4, see --plate): AP = the plate's x axis")
+    )]
     C3d,
 }
 

@@ -114,7 +114,10 @@ impl Choices {
 
     /// The name spelled `text`, as a [`Value::Name`].
     pub fn value(&self, text: &str) -> Option<Value> {
-        self.names().into_iter().find(|n| *n == text).map(Value::Name)
+        self.names()
+            .into_iter()
+            .find(|n| *n == text)
+            .map(Value::Name)
     }
 
     /// The values for clap, with the enum's help per value (its `ValueEnum` derive).

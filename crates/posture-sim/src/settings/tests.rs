@@ -25,7 +25,9 @@ fn names_follow_the_one_rule_and_are_unique() {
         assert!(keys.insert(s.key), "{} twice", s.key);
         assert_eq!(s.flag(), format!("--{}", s.name.replace('_', "-")));
         assert!(
-            s.name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'),
+            s.name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'),
             "{}",
             s.name
         );
@@ -120,7 +122,10 @@ fn each_override_reaches_its_field_and_nothing_else() {
 fn a_value_of_another_kind_is_an_error_naming_the_setting() {
     let mut sc = Scenario::default();
     let e = Q.set(&mut sc, Value::Bool(true)).unwrap_err();
-    assert!(e.is_bad_input() && e.to_string().contains("invalid q = true"), "{e}");
+    assert!(
+        e.is_bad_input() && e.to_string().contains("invalid q = true"),
+        "{e}"
+    );
     let e = CONTROLLER.set(&mut sc, Value::Real(1.0)).unwrap_err();
     assert!(e.to_string().contains("one of nqr, lqr, lqg"), "{e}");
     let e = COP_POWER
@@ -130,7 +135,10 @@ fn a_value_of_another_kind_is_an_error_naming_the_setting() {
     assert_eq!(sc, Scenario::default());
     assert_eq!(NOISE_TAU.parse(" 3 "), Ok(Value::Real(3.0)));
     assert_eq!(PLANT.parse("linear"), Ok(Value::Name("linear")));
-    assert!(PLANT.parse("rigid").unwrap_err().contains("linear, nonlinear"));
+    assert!(PLANT
+        .parse("rigid")
+        .unwrap_err()
+        .contains("linear, nonlinear"));
     assert!(SEED.parse("-1").is_err() && COP_POWER.parse("5000000000").is_err());
 }
 
@@ -167,11 +175,23 @@ fn validate_accepts_exactly_the_declared_range() {
                 let Limit::Num(hi) = hi else {
                     unreachable!("no setting's upper limit is dt")
                 };
-                let below = if lo == 0.0 { -1e-300 } else { lo * (1.0 - 1e-9) };
+                let below = if lo == 0.0 {
+                    -1e-300
+                } else {
+                    lo * (1.0 - 1e-9)
+                };
                 let mut inside = vec![];
                 let mut outside = vec![below, hi * (1.0 + 1e-9), f64::NAN, f64::INFINITY];
-                if lo_open { outside.push(lo) } else { inside.push(lo) }
-                if hi_open { outside.push(hi) } else { inside.push(hi) }
+                if lo_open {
+                    outside.push(lo)
+                } else {
+                    inside.push(lo)
+                }
+                if hi_open {
+                    outside.push(hi)
+                } else {
+                    inside.push(hi)
+                }
                 (
                     inside.into_iter().map(Value::Real).collect(),
                     outside.into_iter().map(Value::Real).collect(),
@@ -192,13 +212,22 @@ fn validate_accepts_exactly_the_declared_range() {
             }
             Range::Delay { max } => (
                 vec![Value::Real(0.0), Value::Real(max)],
-                vec![Value::Real(-dt), Value::Real(max + dt), Value::Real(f64::NAN)],
+                vec![
+                    Value::Real(-dt),
+                    Value::Real(max + dt),
+                    Value::Real(f64::NAN),
+                ],
             ),
             Range::Any => continue,
         };
         for v in inside {
             let sc = with(st, v);
-            assert!(sc.validate().is_ok(), "{} = {v}: {:?}", st.name, sc.validate());
+            assert!(
+                sc.validate().is_ok(),
+                "{} = {v}: {:?}",
+                st.name,
+                sc.validate()
+            );
             checked += 1;
         }
         for v in outside {
@@ -231,10 +260,7 @@ fn the_error_names_the_key_the_value_and_the_declared_range() {
         sc.validate().unwrap_err().to_string(),
         "invalid timing.duration_s = 0.001: a number of seconds in [timing.dt_s = 0.01, 86400] (at least one step)"
     );
-    assert_eq!(
-        NOISE.valid(None),
-        "a number in [0, 1] (dimensionless)",
-    );
+    assert_eq!(NOISE.valid(None), "a number in [0, 1] (dimensionless)",);
     assert_eq!(COP_POWER.valid(None), "an even integer in [2, 32]");
     assert_eq!(PADE_ORDER.valid(None), "an integer in [1, 10]");
     assert_eq!(ESTIMATOR.valid(None), "one of kalman, exact");
