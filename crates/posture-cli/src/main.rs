@@ -15,6 +15,7 @@ mod body_arg;
 mod commands;
 mod console;
 mod output_paths;
+mod setting_flags;
 
 use std::io::Write;
 use std::process::ExitCode;

@@ -16,9 +16,9 @@ use posture_study::fit::{
     fit, parse_params, FitParam, FitReport, FitSettings, MeanSd, RecordedTrial,
 };
 
-use super::analyze::{detect, Format, Units};
 use crate::args::SimulateArgs;
 use crate::{InputError, Interrupted};
+use posture_io::forceplate::{detect_format, FileFormat};
 
 /// Examples of `fit --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -39,9 +39,9 @@ pub struct FitFlags {
     /// Force-plate recordings (BDS text, CSV, TSV or C3D) of one subject and condition.
     #[arg(value_name = "FILE", required = true)]
     pub files: Vec<PathBuf>,
-    /// Parameters to fit, comma separated: q, delay (each way, s), noise, noise_tau (torque
-    /// noise only), sensor_noise, activation_tau (with muscle activation only).
-    #[arg(long, value_name = "P1,P2", default_value = "q,delay,noise")]
+    /// Parameters to fit, comma separated (the help text is `params_help`: the settings the
+    /// fit can adjust, from the library).
+    #[arg(long, value_name = "P1,P2", default_value = "q,delay,noise", help = params_help())]
     pub params: String,
     /// Bounds NAME=LO:HI of a parameter (repeatable), overriding the defaults (q 0.01:1000,
     /// delay dt:0.25 s, noise 1e-5:0.1, noise_tau 0.01:100 s, sensor_noise 1e-6:0.1,
@@ -80,7 +80,7 @@ pub struct FitFlags {
     pub output: Option<PathBuf>,
     /// Recording format (default: bds for the BDS header, else csv for .csv, tsv otherwise).
     #[arg(long, value_enum)]
-    pub format: Option<Format>,
+    pub format: Option<FileFormat>,
     /// AP COP column (csv/tsv).
     #[arg(long, value_name = "COL")]
     pub cop_ap: Option<String>,
@@ -89,13 +89,26 @@ pub struct FitFlags {
     pub cop_ml: Option<String>,
     /// Unit of the COP columns (csv/tsv).
     #[arg(long, value_enum, default_value = "mm")]
-    pub units: Units,
+    pub units: LengthUnit,
     /// Sampling rate of csv/tsv recordings, Hz (instead of a time column).
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
     /// Force platform of a C3D file (1 = the first).
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
     pub plate: u16,
+}
+
+/// The names of the fit's parameters (the names of their settings).
+fn fit_param_names() -> String {
+    FitParam::ALL.map(FitParam::name).join(", ")
+}
+
+/// The help of `--params`.
+fn params_help() -> String {
+    format!(
+        "Parameters to fit, comma separated: {} (the settings of those names; delay: both delays, each way, s; noise_tau needs torque noise, activation_tau muscle activation)",
+        fit_param_names()
+    )
 }
 
 /// Arguments of `fit`: the scenario flags of `simulate` (the base scenario) and the fit's.
@@ -147,7 +160,7 @@ fn reject_single_run_flags(a: &SimulateArgs) -> anyhow::Result<()> {
         (a.csv.is_some(), "--csv"),
         (a.out.is_some(), "--out"),
         (
-            a.duration.is_some(),
+            a.settings.duration.is_some(),
             "--duration (a fit runs as long as the longest recording)",
         ),
         (
@@ -173,11 +186,7 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
             columns: CopColumns::Cop {
                 ap: ap.clone(),
                 ml: ml.clone(),
-                units: match f.units {
-                    Units::M => LengthUnit::M,
-                    Units::Cm => LengthUnit::Cm,
-                    Units::Mm => LengthUnit::Mm,
-                },
+                units: f.units,
             },
             rate: match f.rate {
                 Some(r) => RateSource::Fixed(r),
@@ -185,11 +194,11 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
             },
         })
     };
-    let rec = match f.format.unwrap_or_else(|| detect(path)) {
-        Format::Bds => read_bds(path)?,
-        Format::Csv => read_table(path, &table(Delimiter::Comma)?)?,
-        Format::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
-        Format::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
+    let rec = match f.format.unwrap_or_else(|| detect_format(path)) {
+        FileFormat::Bds => read_bds(path)?,
+        FileFormat::Csv => read_table(path, &table(Delimiter::Comma)?)?,
+        FileFormat::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
+        FileFormat::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
     };
     Ok(rec.into_recorded_trial())
 }
@@ -197,7 +206,8 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
 fn parse_bound(s: &str) -> anyhow::Result<(FitParam, f64, f64)> {
     let bad = || {
         InputError(format!(
-            "invalid --bound = {s}: NAME=LO:HI with NAME one of q, delay, noise, noise_tau, sensor_noise, activation_tau and LO < HI numbers"
+            "invalid --bound = {s}: NAME=LO:HI with NAME one of {} and LO < HI numbers",
+            fit_param_names()
         ))
     };
     let (name, range) = s.split_once('=').ok_or_else(bad)?;
@@ -218,7 +228,7 @@ pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial
         .map(|p| read_trial(f, p))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let mut scenario = super::simulate::scenario_from_args(&a.sim)?;
-    if a.sim.dt.is_none() {
+    if a.sim.settings.dt.is_none() {
         // One simulated step per recorded sample, so the two are compared at the same rate.
         scenario.timing.dt_s = 1.0 / trials[0].rate_hz;
     }

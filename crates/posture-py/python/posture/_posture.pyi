@@ -80,26 +80,20 @@ class Body:
     def __eq__(self, other: object) -> bool: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
-_Noise = Literal["state", "torque"]
-_Controller = Literal["nqr", "lqr", "lqg"]
-_Plant = Literal["linear", "nonlinear"]
-_Estimator = Literal["kalman", "exact"]
-
-_BaseOfSupport = Literal["check", "ignore"]
-
 class _ScenarioKeywords(TypedDict, total=False):
     """The keywords of ``Scenario(...)``, ``Scenario.replace(...)`` and ``simulate(...)``: the
     library's one override type (``posture_sim::Overrides``), named as the CLI's flags."""
 
     body: Body | str | None
     delay: float | None
+    # BEGIN GENERATED settings keywords (posture-sim/tests/generated.rs; UPDATE_GENERATED=1 rewrites)
     sensory_delay: float | None
     motor_delay: float | None
     noise: float | None
-    noise_input: _Noise | None
-    sensor_noise: float | None
+    noise_input: Literal["state", "torque"] | None
     noise_tau: float | None
-    controller: _Controller | None
+    sensor_noise: float | None
+    controller: Literal["nqr", "lqr", "lqg"] | None
     q: float | None
     r1: float | None
     r2: float | None
@@ -107,21 +101,23 @@ class _ScenarioKeywords(TypedDict, total=False):
     horizon: float | None
     dt: float | None
     duration: float | None
-    plant: _Plant | None
-    base_of_support: _BaseOfSupport | None
-    estimator: _Estimator | None
+    plant: Literal["linear", "nonlinear"] | None
+    base_of_support: Literal["check", "ignore"] | None
+    estimator: Literal["kalman", "exact"] | None
     seed: int | None
-    initial_state: _ArrayLike | None
     activation: bool | None
     activation_tau: float | None
     pade_order: int | None
+    # END GENERATED settings keywords
+    initial_state: _ArrayLike | None
     perturbations: Sequence[str | dict[str, Any]] | None
 
 @final
 class Scenario:
-    """A validated closed-loop scenario (keywords mirror ``posture-cli simulate``'s flags;
-    an unknown keyword or an invalid value is a ValueError naming it). The default is the
-    young adult of ``posture-cli simulate``."""
+    """A validated closed-loop scenario (keywords are ``posture-cli simulate``'s flags,
+    ``noise_tau`` for ``--noise-tau``; an unknown keyword or an invalid value is a ValueError
+    naming it). The default is the young adult of ``posture-cli simulate``; each setting's
+    keyword is also its getter (see :func:`settings`)."""
 
     def __init__(self, **kwargs: Unpack[_ScenarioKeywords]) -> None: ...
     def replace(self, **kwargs: Unpack[_ScenarioKeywords]) -> Scenario:
@@ -137,54 +133,74 @@ class Scenario:
         as the CLI's JSON."""
     @property
     def body(self) -> Body: ...
+    # BEGIN GENERATED settings getters (posture-sim/tests/generated.rs; UPDATE_GENERATED=1 rewrites)
     @property
     def sensory_delay(self) -> float:
-        """s"""
+        """Sensory delay: the controller sees the state this long ago (overrides delay), s. Default 0.1."""
     @property
     def motor_delay(self) -> float:
-        """s"""
+        """Motor delay: a command acts this long after it is issued (overrides delay), s. Default 0.1."""
     @property
-    def noise(self) -> float: ...
+    def noise(self) -> float:
+        """Process-noise level sigma: with noise_input torque the stationary SD of the motor noise in M g L, with state the paper's ||epsilon|| at dt = 0.1 s (dimensionless). Default 0.002."""
     @property
-    def noise_input(self) -> str: ...
+    def noise_input(self) -> Literal["state", "torque"]:
+        """Where the process noise enters: torque (band-limited motor noise, on the command) or state (white, on the four states; li2012's). Default "torque"."""
     @property
-    def sensor_noise(self) -> float: ...
+    def noise_tau(self) -> float:
+        """Time constant of the first-order low-pass that band-limits the torque noise (noise_input torque), s. Default 2."""
     @property
-    def controller(self) -> str: ...
+    def sensor_noise(self) -> float:
+        """Standard deviation of the white noise added to each delayed measurement sample (dimensionless). Default 0."""
     @property
-    def q(self) -> float: ...
+    def controller(self) -> Literal["nqr", "lqr", "lqg"]:
+        """Controller: lqr, nqr (quartic-COP MPC; it has no muscle activation, so choosing it turns activation off) or lqg (the second paper's). Default "lqr"."""
     @property
-    def r1(self) -> float: ...
+    def q(self) -> float:
+        """COP weight q of the controller's cost (dimensionless). Default 0.02."""
     @property
-    def r2(self) -> float: ...
+    def r1(self) -> float:
+        """Ankle-torque weight r1 of the controller's cost (dimensionless). Default 1."""
     @property
-    def cop_power(self) -> int: ...
+    def r2(self) -> float:
+        """Hip-torque weight r2 of the controller's cost (dimensionless). Default 1."""
+    @property
+    def cop_power(self) -> int:
+        """Even power p of the NQR's COP cost q COP^p. Default 4."""
     @property
     def horizon(self) -> float:
-        """s"""
+        """NQR look-ahead (a whole number of steps of dt), s. Default 4."""
     @property
     def dt(self) -> float:
-        """s"""
+        """Sampling interval (it must divide the delays), s. Default 0.01."""
     @property
     def duration(self) -> float:
-        """s"""
+        """Simulated duration, s. Default 60."""
     @property
-    def plant(self) -> str: ...
+    def plant(self) -> Literal["linear", "nonlinear"]:
+        """Plant: nonlinear (RK4, can fall) or linear (the paper's). Default "nonlinear"."""
     @property
-    def estimator(self) -> str: ...
+    def base_of_support(self) -> Literal["check", "ignore"]:
+        """The COP leaving the foot: check (a fall on both plants) or ignore (the linear plant goes on, as the paper's did). Default "check"."""
     @property
-    def seed(self) -> int: ...
+    def estimator(self) -> Literal["kalman", "exact"]:
+        """Estimator: kalman (steady-state Kalman filter, then the exact predictor) or exact (the delayed measurement taken as exact). Default "kalman"."""
+    @property
+    def seed(self) -> int:
+        """Seed of the noise generator. Default 0."""
+    @property
+    def activation(self) -> bool:
+        """Muscle activation for the LQR: a first-order lag of activation_tau between the delayed command and the joint torque, modelled by the LQR and its Kalman predictor (the LQG always has it, the NQR never). Default True."""
+    @property
+    def activation_tau(self) -> float:
+        """Muscle activation time constant (the LQG, and the LQR with activation), s. Default 0.4."""
+    @property
+    def pade_order(self) -> int:
+        """Order of the Pade approximation of the delay in the LQG's design model (the plant applies the true delay). Default 4."""
+    # END GENERATED settings getters
     @property
     def initial_state(self) -> tuple[float, float, float, float]:
         """rad, rad, rad/s, rad/s"""
-    @property
-    def activation(self) -> bool:
-        """Whether the LQR's plant has muscle activation."""
-    @property
-    def activation_tau(self) -> float:
-        """s (LQG, and LQR with ``activation``)"""
-    @property
-    def pade_order(self) -> int: ...
     @property
     def steps(self) -> int: ...
     @property
@@ -363,6 +379,11 @@ def care(
     a: _ArrayLike, b: _ArrayLike, q: _ArrayLike, r: _ArrayLike, s: _ArrayLike | None = None
 ) -> tuple[_F64, _F64, float]:
     """CARE with optional cross term ``S``: ``(X, K, residual)``, ``K = R^-1 (B'X + S')``."""
+
+def settings() -> list[dict[str, Any]]:
+    """Every scenario setting (the library's table): ``name`` (keyword and getter), ``flag``,
+    ``key`` (TOML key and path in ``Scenario.to_dict()``), ``unit``, ``doc``, ``default`` (the
+    value in ``Scenario()``) and ``valid`` (the valid values in words)."""
 
 def simulate(scenario: Scenario | None = None, **kwargs: Unpack[_ScenarioKeywords]) -> SimulationResult:
     """Run one scenario (``kwargs``: :class:`Scenario` keywords); releases the GIL."""
