@@ -36,7 +36,7 @@ use nalgebra::{Vector2, Vector4};
 
 use std::time::Instant;
 
-use posture_model::{ExtendedPlant, ExtendedSettings, MAX_PADE_ORDER};
+use posture_model::{ExtendedPlant, ExtendedSettings};
 use posture_mpc::lqg::{LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights};
 use posture_mpc::ControlStatus;
 
@@ -78,23 +78,15 @@ pub fn mihelj2003() -> Scenario {
     s
 }
 
-/// Checks the muscle and LQG fields of `[controller]` (checked for every kind: the defaults
-/// are valid).
+/// Checks the combinations of the muscle settings of `[controller]` with the controller and
+/// the estimator (checked for every kind). The ranges of `controller.activation_tau_s` and
+/// `controller.pade_order` are their declarations' in [`crate::settings`], checked before.
 ///
 /// # Errors
-/// [`SimError::InvalidParameter`] naming `controller.activation_tau_s`,
-/// `controller.activation` (with the NQR), `estimator` (exact with the LQR's activation) or
-/// `controller.pade_order`.
+/// [`SimError::InvalidParameter`] naming `controller.activation` (with the NQR) or
+/// `estimator` (exact with the LQR's activation).
 pub fn validate(s: &Scenario) -> Result<()> {
     let c = &s.controller;
-    let tau = c.activation_tau_s;
-    if !(tau.is_finite() && tau > 0.0 && tau <= MAX_ACTIVATION_TAU_S) {
-        return Err(SimError::invalid(
-            "controller.activation_tau_s",
-            tau,
-            format!("a number of seconds in (0, {MAX_ACTIVATION_TAU_S}]"),
-        ));
-    }
     if c.activation && !c.kind.accepts_activation() {
         return Err(unmodelled_activation());
     }
@@ -104,13 +96,6 @@ pub fn validate(s: &Scenario) -> Result<()> {
             "exact",
             "kalman with controller.activation = true (the activation and the motor noise are \
              not measured: the Kalman predictor estimates them)",
-        ));
-    }
-    if !(1..=MAX_PADE_ORDER).contains(&c.pade_order) {
-        return Err(SimError::invalid(
-            "controller.pade_order",
-            c.pade_order,
-            format!("an integer in [1, {MAX_PADE_ORDER}]"),
         ));
     }
     Ok(())

@@ -581,7 +581,7 @@ impl Scenario {
                 ),
             ));
         }
-        if c.kind == ControllerKind::Nqr && (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
+        if c.kind.solves_mpc() && (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
             return Err(invalid(
                 "timing.duration_s",
                 Num(t.duration_s),
@@ -605,7 +605,7 @@ impl Scenario {
     /// ran); set `activation` after this to have the choice checked instead.
     pub fn set_controller_kind(&mut self, kind: ControllerKind) {
         self.controller.kind = kind;
-        if kind == ControllerKind::Nqr {
+        if !kind.accepts_activation() {
             self.controller.activation = false;
         }
     }

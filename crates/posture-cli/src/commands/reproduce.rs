@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use posture_io::atomic::{StagedDir, REPORT_DIR_ENTRIES};
 use posture_study::reproduce::{
     reproduce, PaperSelection, RecordedSubject, ReproReport, ReproSettings, Thresholds,
@@ -36,34 +36,13 @@ the checkout this binary was built from. When the directory does not exist the s
 without them, and the claims set against recordings are not testable (a warning says where it
 looked).";
 
-/// `--paper`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PaperArg {
-    /// Li, Levine & Loeb (2012).
-    Li2012,
-    /// Mihelj, Munih & Ponikvar (2003).
-    Mihelj2003,
-    /// Both papers, and the default scenario against the recordings.
-    All,
-}
-
-impl From<PaperArg> for PaperSelection {
-    fn from(p: PaperArg) -> Self {
-        match p {
-            PaperArg::Li2012 => Self::Li2012,
-            PaperArg::Mihelj2003 => Self::Mihelj2003,
-            PaperArg::All => Self::All,
-        }
-    }
-}
-
 /// Arguments of `reproduce`.
 #[derive(Debug, Clone, Args)]
 pub struct ReproduceArgs {
     /// Which paper's claims: li2012, mihelj2003, or all (both, and the default scenario
     /// against the recordings).
-    #[arg(long, value_enum, default_value_t = PaperArg::All)]
-    pub paper: PaperArg,
+    #[arg(long, value_enum, default_value_t = PaperSelection::All)]
+    pub paper: PaperSelection,
     /// Seeds per condition, 2 to 100. Default 10, or 3 with --quick.
     #[arg(long, value_name = "N")]
     pub seeds: Option<usize>,
@@ -205,7 +184,7 @@ fn recordings(dir: Option<&Path>) -> anyhow::Result<(Vec<RecordedSubject>, Optio
 pub fn run(a: &ReproduceArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let settings = ReproSettings {
-        paper: a.paper.into(),
+        paper: a.paper,
         seeds: a.seeds,
         quick: a.quick,
         threads: a.threads,

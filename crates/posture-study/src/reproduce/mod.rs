@@ -42,13 +42,14 @@ pub use verdict::{Check, Outcome, Verdict};
 
 /// Which paper's claims to reproduce.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum PaperSelection {
     /// Li, Levine & Loeb (2012).
     Li2012,
     /// Mihelj, Munih & Ponikvar (2003).
     Mihelj2003,
-    /// Both, and the default scenario against the recordings.
+    /// Both papers, and the default scenario against the recordings.
     #[default]
     All,
 }
