@@ -64,6 +64,7 @@ fn lines_figure() -> Figure {
                         high: Some(scaled(&sdf, 1.4)),
                         style: SeriesStyle::Line,
                         color: 0,
+                        ..Default::default()
                     },
                     Series {
                         label: "recorded".into(),
@@ -92,6 +93,7 @@ fn lines_figure() -> Figure {
                     high: Some(vec![1.0, 1.5, 0.9, 3.1]),
                     style: SeriesStyle::Points,
                     color: 1,
+                    ..Default::default()
                 }],
                 hlines: vec![RefLine {
                     y: 1.0,
@@ -840,6 +842,7 @@ fn awkward_figure() -> Figure {
                         high: Some(scaled(&ours, 1.25)),
                         style: SeriesStyle::Points,
                         color: 0,
+                        ..Default::default()
                     },
                     Series {
                         label: "paper".into(),

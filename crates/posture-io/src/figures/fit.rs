@@ -7,16 +7,20 @@
 //!
 //! No numerics here: the curves are those of the [`FitReport`].
 
-use plotters::prelude::*;
+use posture_sim::reproduce::figure::{Bounds, Panel, Series};
 use posture_sim::FitReport;
 
-use super::draw::{draw_legend, draw_mesh, pe, titled_svg, FONT, GREY_};
+use super::run::{figure, layout, line, BLACK, BLUE};
+use super::svg;
 use crate::error::{IoError, Result};
 
 /// Name of the figure.
 pub const FIT_SDF_FIGURE: &str = "fit_sdf.svg";
 
-const BLUE_: RGBColor = RGBColor(31, 90, 190);
+/// Panel of the figure (1000 x 620 px with the title band, as before).
+const PANEL: (u32, u32) = (1000, 558);
+/// The recorded trials' band (a grey the palette does not hold).
+const GREY: [u8; 3] = [120, 120, 120];
 
 /// The fit's figure: `(file name, SVG)`. `subtitle` describes the fit (trials, parameters).
 pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static str, String)>> {
@@ -39,7 +43,6 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
             "the fit's SDF curves have no positive range to draw on log axes".into(),
         ));
     }
-    let (x0, x1) = (lags[0], lags[lags.len() - 1]);
     let fmt_ms = |m: &posture_sim::fit::MeanSd| format!("{:.2} ± {:.2}", m.mean, m.sd);
     let caption = format!(
         "recorded (n = {}): RMS {} mm, speed {} mm/s;  fitted ({} seeds): RMS {} mm, speed {} mm/s",
@@ -50,62 +53,52 @@ pub fn render_fit(report: &FitReport, subtitle: &str) -> Result<Vec<(&'static st
         fmt_ms(&fit.rms_mm),
         fmt_ms(&fit.mean_speed_mm_s),
     );
-    let svg = titled_svg(
-        (1000, 620),
-        "Stabilogram diffusion function: recorded against fitted (cf. Fig. 9)",
-        subtitle,
-        |area| {
-            let mut chart = ChartBuilder::on(area)
-                .caption(caption, (FONT, 17))
-                .margin(12)
-                .x_label_area_size(45)
-                .y_label_area_size(88)
-                .build_cartesian_2d((x0..x1).log_scale(), (lo / 1.3..hi * 1.3).log_scale())
-                .map_err(pe)?;
-            draw_mesh(
-                &mut chart,
-                "time interval Δt (s)",
-                "mean squared AP COP displacement (mm²)",
-            )?;
-            let band = |min: &[f64], max: &[f64]| -> Vec<(f64, f64)> {
-                let mut p: Vec<(f64, f64)> =
-                    lags.iter().copied().zip(min.iter().copied()).collect();
-                p.extend(lags.iter().copied().zip(max.iter().copied()).rev());
-                p
-            };
-            // The bands first (behind the means), each with its legend's swatch.
-            for (stats, fill, label) in [
-                (rec, GREY_.mix(0.25), "recorded trials (range)"),
-                (fit, BLUE_.mix(0.2), "fitted seeds (range)"),
-            ] {
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        band(&stats.sdf_min_mm2, &stats.sdf_max_mm2),
-                        fill.filled(),
-                    )))
-                    .map_err(pe)?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 5), (x + 20, y + 5)], fill.filled())
-                    });
-            }
-            for (stats, color, label) in
-                [(rec, BLACK, "recorded mean"), (fit, BLUE_, "fitted mean")]
-            {
-                chart
-                    .draw_series(LineSeries::new(
-                        lags.iter().copied().zip(stats.sdf_mean_mm2.iter().copied()),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(pe)?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-            }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15.0, GREY_)?;
-            Ok(())
+    // The bands first (behind the means), each with its own legend entry (a series of
+    // band only), then the means.
+    let band = |label: &str, min: &[f64], max: &[f64]| Series {
+        label: label.into(),
+        x: lags.clone(),
+        y: vec![f64::NAN; lags.len()],
+        low: Some(min.to_vec()),
+        high: Some(max.to_vec()),
+        ..Series::default()
+    };
+    let series = vec![
+        Series {
+            rgb: Some(GREY),
+            ..band(
+                "recorded trials (range)",
+                &rec.sdf_min_mm2,
+                &rec.sdf_max_mm2,
+            )
         },
-    )?;
-    Ok(vec![(FIT_SDF_FIGURE, svg)])
+        Series {
+            color: BLUE,
+            ..band("fitted seeds (range)", &fit.sdf_min_mm2, &fit.sdf_max_mm2)
+        },
+        Series {
+            rgb: Some(BLACK),
+            ..line("recorded mean", lags, rec.sdf_mean_mm2.clone(), BLUE)
+        },
+        line("fitted mean", lags, fit.sdf_mean_mm2.clone(), BLUE),
+    ];
+    let panel = Panel {
+        title: caption,
+        x_label: "time interval Δt (s)".into(),
+        y_label: "mean squared AP COP displacement (mm²)".into(),
+        x_log: true,
+        y_log: true,
+        series,
+        x_bounds: Bounds::fixed(lags[0], lags[lags.len() - 1]),
+        ..Panel::default()
+    };
+    let fig = figure(
+        "fit_sdf",
+        "Stabilogram diffusion function: recorded against fitted (cf. Fig. 9)".into(),
+        vec![panel],
+    );
+    Ok(vec![(
+        FIT_SDF_FIGURE,
+        svg::render(&fig, &layout(subtitle, PANEL))?,
+    )])
 }

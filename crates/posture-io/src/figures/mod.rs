@@ -1,6 +1,5 @@
-//! Figures like the first paper's, as SVG (plotters' SVG backend: no system fonts or
-//! libraries), drawn from a [`RunFile`] (read from an MCAP file by [`crate::read_run`], or a run
-//! just simulated). [`write_figures`] writes these files:
+//! Figures like the first paper's, as SVG, drawn from a [`RunFile`] (read from an MCAP file by
+//! [`crate::read_run`], or a run just simulated). [`write_figures`] writes these files:
 //!
 //! | file          | paper  | content                                                           |
 //! | ------------- | ------ | ----------------------------------------------------------------- |
@@ -9,18 +8,24 @@
 //! | `torques.svg` | Fig 6  | applied ankle and hip torques against time, N m                   |
 //! | `sdf.svg`     | Fig 8  | stabilogram diffusion function with its two-region fit, mm² vs s  |
 //!
-//! No numerics here: the SDF curve and its fit are the run summary's (`posture_sim`), as are
-//! the rms and range in the subtitles. Long runs are drawn from a min/max envelope of at most
-//! [`MAX_DRAWN_POINTS`] points per line (every sample's extreme is kept, so the figure looks
-//! like the full series). The intervals in which a perturbation acts are shaded on the time
-//! courses (from its start to the end of its window; to the end of the run for a `step` or
-//! `ramp`, which stay on). [`sweep`] draws perturbation sweeps, [`poles`] pole maps, and
-//! [`recording`] the stabilogram and SDF of a force-plate recording.
+//! Every figure of the crate is a declarative [`posture_sim::reproduce::Figure`] (panels of
+//! series, bands, shaded intervals, markers, reference lines, with its
+//! [`posture_sim::reproduce::figure::Layout`]) built by the modules here and drawn by the one
+//! renderer, [`svg`], which also draws the reproduction report's figures: one style, one
+//! set of axis, legend and thinning rules. No numerics here: the SDF curve and its fit are
+//! the run summary's (`posture_sim`), as are the rms and range in the subtitles. Long runs
+//! are drawn from a min/max envelope of at most [`MAX_DRAWN_POINTS`] points per line (every
+//! sample's extreme is kept, so the figure looks like the full series). The intervals in
+//! which a perturbation acts are shaded on the time courses (from its start to the end of
+//! its window; to the end of the run for a `step` or `ramp`, which stay on). [`sweep`]
+//! draws perturbation sweeps, [`poles`] pole maps, [`fit`] a fit's SDF, and [`recording`]
+//! the stabilogram and SDF of a force-plate recording.
 
-pub(crate) mod draw;
 pub mod fit;
 pub mod poles;
 pub mod recording;
+mod run;
+pub mod svg;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -36,8 +41,7 @@ use crate::scenario_view;
 /// Names of the files written, in order.
 pub const FIGURES: [&str; 4] = ["cop.svg", "angles.svg", "torques.svg", "sdf.svg"];
 
-/// Most points drawn per line (pairs of min and max per bucket of samples).
-pub const MAX_DRAWN_POINTS: usize = 4000;
+pub use svg::MAX_DRAWN_POINTS;
 
 /// Everything the figures show, in the units drawn.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -116,12 +120,17 @@ pub fn render(run: &RunFile) -> Result<Vec<(&'static str, String)>> {
         return Err(IoError::EmptyRun("plot"));
     }
     let d = PlotData::of(run);
-    Ok(vec![
-        (FIGURES[0], draw::cop_figure(&d)?),
-        (FIGURES[1], draw::angles_figure(&d)?),
-        (FIGURES[2], draw::torques_figure(&d)?),
-        (FIGURES[3], draw::sdf_figure(&d)?),
-    ])
+    let figures = [
+        run::cop_figure(&d),
+        run::angles_figure(&d),
+        run::torques_figure(&d),
+        run::sdf_figure(&d),
+    ];
+    FIGURES
+        .iter()
+        .zip(figures)
+        .map(|(&name, (fig, layout))| Ok((name, svg::render(&fig, &layout)?)))
+        .collect()
 }
 
 /// Figures written to a directory, each complete or absent, not yet renamed into place until

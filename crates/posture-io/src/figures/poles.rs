@@ -12,10 +12,11 @@
 
 use std::path::{Path, PathBuf};
 
-use plotters::prelude::*;
 use posture_sim::poles::{Pole, PoleReport};
+use posture_sim::reproduce::figure::{Bounds, Marker, Panel, Series, SeriesStyle};
 
-use super::draw::{draw_legend, draw_mesh, pe, titled_svg};
+use super::run::{figure, layout, BLUE, GREEN, RED};
+use super::svg;
 use crate::error::Result;
 
 /// Names of the files written by [`write_pole_figures`], in order.
@@ -25,35 +26,25 @@ pub const POLE_FIGURES: [&str; 3] = [
     "fig6_estimator.svg",
 ];
 
-const SIZE: (u32, u32) = (900, 700);
+/// Panel of a pole map (900 x 700 px with the title band, as before).
+const PANEL: (u32, u32) = (900, 638);
 /// The open-loop reference poles (lighter than the frame's grey text).
-const GREY_: RGBColor = RGBColor(170, 170, 170);
-const BLOCKS: [(&str, RGBColor); 3] = [
-    ("pendulum", RGBColor(31, 90, 190)),
-    ("activation", RGBColor(205, 30, 30)),
-    ("delay", RGBColor(20, 140, 70)),
+const GREY: [u8; 3] = [170, 170, 170];
+/// The imaginary axis.
+const AXIS_GREY: [u8; 3] = [90, 90, 90];
+/// The blocks, with their palette colours and the paper's markers: pendulum `×`,
+/// activation (muscle) `□`, delay `*`.
+const BLOCKS: [(&str, usize, Marker); 3] = [
+    ("pendulum", BLUE, Marker::Cross),
+    ("activation", RED, Marker::Square),
+    ("delay", GREEN, Marker::Asterisk),
 ];
 
-/// The muscle (activation) marker of the paper: a square of half-width 6 px at `$c`.
-macro_rules! square {
-    ($c:expr, $style:expr) => {
-        EmptyElement::at($c) + Rectangle::new([(-6, -6), (6, 6)], $style)
-    };
-}
-
-/// The delay marker of the paper: an asterisk (`×` over `+`) of half-width 8 px at `$c`.
-macro_rules! asterisk {
-    ($c:expr, $style:expr) => {
-        EmptyElement::at($c)
-            + Cross::new((0, 0), 6, $style)
-            + PathElement::new(vec![(0, -8), (0, 8)], $style)
-            + PathElement::new(vec![(-8, 0), (8, 0)], $style)
-    };
-}
-
-/// One pole map: `poles` by block, `reference` (open loop) in grey when given.
+/// One pole map: `poles` by block, `reference` (open loop) in grey when given; the real axis
+/// reaches 0 (the imaginary axis is drawn), the imaginary axis is symmetric.
 fn pole_map(
-    title: &str,
+    name: &str,
+    title: String,
     subtitle: &str,
     poles: &[Pole],
     reference: Option<&[Pole]>,
@@ -72,68 +63,54 @@ fn pole_map(
     let pad = 0.08 * (x1 - x0).max(1.0);
     let (x0, x1) = (x0 - pad, x1 + pad);
     let ymax = (ymax * 1.15).max(0.1 * (x1 - x0));
-    titled_svg(SIZE, title, subtitle, |body| {
-        let mut chart = ChartBuilder::on(body)
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, -ymax..ymax)
-            .map_err(pe)?;
-        draw_mesh(&mut chart, "real part (1/s)", "imaginary part (rad/s)")?;
-        chart
-            .draw_series(LineSeries::new(
-                vec![(0.0, -ymax), (0.0, ymax)],
-                RGBColor(90, 90, 90).stroke_width(1),
-            ))
-            .map_err(pe)?;
-        // One series per (set, block): the marker type is the block's.
-        macro_rules! series {
-            ($pts:expr, $color:expr, $label:expr, $block:expr) => {{
-                let pts: Vec<(f64, f64)> = $pts;
-                let style = $color.stroke_width(2);
-                let color = $color;
-                match $block {
-                    "activation" => chart
-                        .draw_series(pts.iter().map(|&c| square!(c, style)))
-                        .map_err(pe)?
-                        .label($label)
-                        .legend(move |(x, y)| square!((x + 10, y), color.stroke_width(2))),
-                    "delay" => chart
-                        .draw_series(pts.iter().map(|&c| asterisk!(c, style)))
-                        .map_err(pe)?
-                        .label($label)
-                        .legend(move |(x, y)| asterisk!((x + 10, y), color.stroke_width(2))),
-                    _ => chart
-                        .draw_series(pts.iter().map(|&c| Cross::new(c, 6, style)))
-                        .map_err(pe)?
-                        .label($label)
-                        .legend(move |(x, y)| Cross::new((x + 10, y), 6, color.stroke_width(2))),
-                };
-            }};
-        }
-        let of = |set: &[Pole], name: &str| -> Vec<(f64, f64)> {
-            set.iter()
-                .filter(|p| p.block == Some(name))
-                .map(|p| (p.re, p.im))
-                .collect()
-        };
-        if let Some(r) = reference {
-            for (name, _) in BLOCKS {
-                let pts = of(r, name);
-                if !pts.is_empty() {
-                    series!(pts, GREY_, format!("open loop: {name}"), name);
-                }
+    let mut series = vec![Series {
+        x: vec![0.0, 0.0],
+        y: vec![-ymax, ymax],
+        rgb: Some(AXIS_GREY),
+        width_px: Some(1),
+        ..Series::default()
+    }];
+    let of = |set: &[Pole], block: &str| -> (Vec<f64>, Vec<f64>) {
+        set.iter()
+            .filter(|p| p.block == Some(block))
+            .map(|p| (p.re, p.im))
+            .unzip()
+    };
+    let sets = reference
+        .map(|r| (r, "open loop: ", Some(GREY)))
+        .into_iter()
+        .chain([(poles, "", None)]);
+    for (set, prefix, rgb) in sets {
+        for (block, color, marker) in BLOCKS {
+            let (x, y) = of(set, block);
+            if !x.is_empty() {
+                series.push(Series {
+                    label: format!("{prefix}{block}"),
+                    x,
+                    y,
+                    style: SeriesStyle::Points,
+                    color,
+                    marker,
+                    rgb,
+                    ..Series::default()
+                });
             }
         }
-        for (name, color) in BLOCKS {
-            let pts = of(poles, name);
-            if !pts.is_empty() {
-                series!(pts, color, name.to_string(), name);
-            }
-        }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15.0, GREY_)?;
-        Ok(())
-    })
+    }
+    let panel = Panel {
+        title: if reference.is_some() {
+            "by block, the open-loop poles in grey".into()
+        } else {
+            "by block".into()
+        },
+        x_label: "real part (1/s)".into(),
+        y_label: "imaginary part (rad/s)".into(),
+        series,
+        x_bounds: Bounds::fixed(x0, x1),
+        y_bounds: Bounds::fixed(-ymax, ymax),
+        ..Panel::default()
+    };
+    svg::render(&figure(name, title, vec![panel]), &layout(subtitle, PANEL))
 }
 
 /// The three pole maps of `report`: `(file name, SVG text)` in the order of
@@ -143,35 +120,31 @@ fn pole_map(
 /// [`crate::IoError::Figure`] when drawing fails.
 pub fn render_poles(report: &PoleReport, subtitle: &str) -> Result<Vec<(&'static str, String)>> {
     let ctl = report.controller.to_uppercase();
-    Ok(vec![
+    let maps = [
         (
-            POLE_FIGURES[0],
-            pole_map(
-                &format!("Open-loop poles of the {ctl} design model (cf. Fig. 3)"),
-                subtitle,
-                &report.open_loop,
-                None,
-            )?,
+            format!("Open-loop poles of the {ctl} design model (cf. Fig. 3)"),
+            &report.open_loop,
+            None,
         ),
         (
-            POLE_FIGURES[1],
-            pole_map(
-                &format!("{ctl} regulator poles eig(A - BK) (cf. Fig. 5)"),
-                subtitle,
-                &report.regulator,
-                Some(&report.open_loop),
-            )?,
+            format!("{ctl} regulator poles eig(A - BK) (cf. Fig. 5)"),
+            &report.regulator,
+            Some(report.open_loop.as_slice()),
         ),
         (
-            POLE_FIGURES[2],
-            pole_map(
-                &format!("{ctl} estimator poles eig(A - LC) (cf. Fig. 6)"),
-                subtitle,
-                &report.estimator,
-                Some(&report.open_loop),
-            )?,
+            format!("{ctl} estimator poles eig(A - LC) (cf. Fig. 6)"),
+            &report.estimator,
+            Some(report.open_loop.as_slice()),
         ),
-    ])
+    ];
+    POLE_FIGURES
+        .iter()
+        .zip(maps)
+        .map(|(&file, (title, poles, reference))| {
+            let stem = file.trim_end_matches(".svg");
+            Ok((file, pole_map(stem, title, subtitle, poles, reference)?))
+        })
+        .collect()
 }
 
 /// Draw the pole maps of `report` into `dir` (the parameter `name`; its parent must exist, it

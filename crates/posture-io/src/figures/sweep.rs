@@ -8,12 +8,11 @@
 //! The time courses are those of each row's first seed; the ratio is the row's (the mean over
 //! seeds when there are several). No numerics here.
 
-use plotters::prelude::*;
+use posture_sim::reproduce::figure::{Bounds, Marker, Panel, Series, SeriesStyle};
 use posture_sim::sweep::SweepResult;
 
-use super::draw::{
-    draw_legend, draw_mesh, pe, range_of, time_panel, titled_svg, Line, GREY_, PALETTE,
-};
+use super::run::{figure, layout, line, time_panel, PANEL_ONE, PANEL_TWO};
+use super::svg;
 use crate::error::Result;
 
 /// Name of the ratio figure.
@@ -52,46 +51,42 @@ pub fn render_sweep(
             .iter()
             .filter_map(|t| t.t_s.last().copied())
             .fold(0.0, f64::max);
-        let svg = titled_svg(
-            (1000, 800),
-            &format!("Responses to the perturbation, {ctrl} (cf. the second paper's Fig. 8)"),
-            subtitle,
-            |area| {
-                let panels = area.split_evenly((2, 1));
-                for (i, (panel, (caption, y_desc))) in panels
-                    .iter()
-                    .zip([
-                        ("Ankle (leg from vertical, forward +)", "theta1 (deg)"),
-                        ("Hip (trunk relative to leg, flexion +)", "theta2 (deg)"),
-                    ])
-                    .enumerate()
-                {
-                    let lines: Vec<Line<'_>> = traces
+        let panels = [
+            ("Ankle (leg from vertical, forward +)", "theta1 (deg)"),
+            ("Hip (trunk relative to leg, flexion +)", "theta2 (deg)"),
+        ]
+        .into_iter()
+        .enumerate()
+        .map(|(i, (caption, y_label))| {
+            let lines = traces
+                .iter()
+                .enumerate()
+                .map(|(j, t)| {
+                    let fell = result
+                        .rows
                         .iter()
-                        .enumerate()
-                        .map(|(j, t)| {
-                            let fell = result.rows.iter().any(|r| {
-                                r.controller == ctrl && r.magnitude == t.magnitude && r.fell
-                            });
-                            Line {
-                                label: format!(
-                                    "{} {unit}{}",
-                                    t.magnitude,
-                                    if fell { " (fell)" } else { "" }
-                                ),
-                                color: PALETTE[j % PALETTE.len()],
-                                xs: &t.t_s,
-                                ys: if i == 0 { &t.theta1_deg } else { &t.theta2_deg },
-                                dashed: false,
-                            }
-                        })
-                        .collect();
-                    time_panel(panel, caption, y_desc, t_end, &lines, &[window])?;
-                }
-                Ok(())
-            },
-        )?;
-        out.push((format!("response_{ctrl}.svg"), svg));
+                        .any(|r| r.controller == ctrl && r.magnitude == t.magnitude && r.fell);
+                    let label = format!(
+                        "{} {unit}{}",
+                        t.magnitude,
+                        if fell { " (fell)" } else { "" }
+                    );
+                    let ys = if i == 0 { &t.theta1_deg } else { &t.theta2_deg };
+                    line(label, &t.t_s, ys.clone(), j)
+                })
+                .collect();
+            time_panel(caption.into(), y_label, t_end, lines, &[window])
+        })
+        .collect();
+        let fig = figure(
+            &format!("response_{ctrl}"),
+            format!("Responses to the perturbation, {ctrl} (cf. the second paper's Fig. 8)"),
+            panels,
+        );
+        out.push((
+            format!("response_{ctrl}.svg"),
+            svg::render(&fig, &layout(subtitle, PANEL_TWO))?,
+        ));
     }
     out.push((
         RATIO_FIGURE.to_string(),
@@ -100,67 +95,77 @@ pub fn render_sweep(
     Ok(out)
 }
 
+/// `hip_ankle_ratio` against magnitude, one line per controller with a dot per row that
+/// stood and a cross per row that fell (on the magnitude axis, at 0, when it fell before
+/// any response sample and so has no ratio).
 fn ratio_figure(result: &SweepResult, subtitle: &str, unit: &str) -> Result<String> {
-    let mags: Vec<f64> = result.rows.iter().map(|r| r.magnitude).collect();
-    let ratios: Vec<f64> = result.rows.iter().map(|r| r.hip_ankle_ratio).collect();
-    let (x0, x1) = range_of("magnitude", [mags.as_slice()])?;
-    let (y0, y1) = range_of("hip_ankle_ratio", [ratios.as_slice(), &[0.0][..]])?;
-    titled_svg(
-        (1000, 560),
-        "Strategy: peak |hip| / peak |ankle| against perturbation magnitude",
-        subtitle,
-        |area| {
-            let mut chart = ChartBuilder::on(area)
-                .margin(12)
-                .x_label_area_size(45)
-                .y_label_area_size(70)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(pe)?;
-            draw_mesh(&mut chart, format!("magnitude ({unit})"), "hip_ankle_ratio")?;
-            for (j, ctrl) in controllers(result).iter().enumerate() {
-                let color = PALETTE[j % PALETTE.len()];
-                let rows: Vec<_> = result
-                    .rows
-                    .iter()
-                    .filter(|r| &r.controller == ctrl && r.hip_ankle_ratio.is_finite())
-                    .collect();
-                let pts: Vec<(f64, f64)> = rows
-                    .iter()
-                    .map(|r| (r.magnitude, r.hip_ankle_ratio))
-                    .collect();
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                    .map_err(pe)?
-                    .label(ctrl.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-                chart
-                    .draw_series(rows.iter().map(|r| {
-                        let p = (r.magnitude, r.hip_ankle_ratio);
-                        if r.fell {
-                            Cross::new(p, 7, color.stroke_width(2)).into_dyn()
-                        } else {
-                            Circle::new(p, 4, color.filled()).into_dyn()
-                        }
-                    }))
-                    .map_err(pe)?;
-                // A row that fell before its response had a sample has no ratio: a cross on
-                // the magnitude axis marks where the controller fell.
-                chart
-                    .draw_series(
-                        result
-                            .rows
-                            .iter()
-                            .filter(|r| {
-                                &r.controller == ctrl && r.fell && !r.hip_ankle_ratio.is_finite()
-                            })
-                            .map(|r| Cross::new((r.magnitude, y0), 7, color.stroke_width(2))),
-                    )
-                    .map_err(pe)?;
-            }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15.0, GREY_)?;
-            Ok(())
+    let mut series = Vec::new();
+    for (j, ctrl) in controllers(result).iter().enumerate() {
+        let rows: Vec<_> = result
+            .rows
+            .iter()
+            .filter(|r| &r.controller == ctrl)
+            .collect();
+        let with_ratio: Vec<_> = rows
+            .iter()
+            .filter(|r| r.hip_ankle_ratio.is_finite())
+            .collect();
+        let (mags, ratios): (Vec<f64>, Vec<f64>) = with_ratio
+            .iter()
+            .map(|r| (r.magnitude, r.hip_ankle_ratio))
+            .unzip();
+        series.push(line(ctrl.clone(), &mags, ratios, j));
+        // A row that stood has its ratio; one that fell before any response sample has
+        // none: its cross goes on the magnitude axis.
+        let points = |fell: bool| -> (Vec<f64>, Vec<f64>) {
+            rows.iter()
+                .filter(|r| r.fell == fell && (fell || r.hip_ankle_ratio.is_finite()))
+                .map(|r| {
+                    let y = if r.hip_ankle_ratio.is_finite() {
+                        r.hip_ankle_ratio
+                    } else {
+                        0.0
+                    };
+                    (r.magnitude, y)
+                })
+                .unzip()
+        };
+        let (x, y) = points(false);
+        series.push(Series {
+            x,
+            y,
+            style: SeriesStyle::Points,
+            color: j,
+            ..Series::default()
+        });
+        let (x, y) = points(true);
+        if !x.is_empty() {
+            series.push(Series {
+                label: format!("{ctrl} fell"),
+                x,
+                y,
+                style: SeriesStyle::Points,
+                color: j,
+                marker: Marker::Cross,
+                ..Series::default()
+            });
+        }
+    }
+    let panel = Panel {
+        title: "one line per controller; a cross where it fell".into(),
+        x_label: format!("magnitude ({unit})"),
+        y_label: "hip_ankle_ratio".into(),
+        series,
+        y_bounds: Bounds {
+            min: Some(0.0),
+            max: None,
         },
-    )
+        ..Panel::default()
+    };
+    let fig = figure(
+        "ratio",
+        "Strategy: peak |hip| / peak |ankle| against perturbation magnitude".into(),
+        vec![panel],
+    );
+    svg::render(&fig, &layout(subtitle, PANEL_ONE))
 }

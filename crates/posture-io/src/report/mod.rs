@@ -20,7 +20,9 @@
 //! a JSON reader but not as a `ReproReport`, whose numbers are plain `f64`.
 
 mod content;
-pub mod figure;
+/// The report's figures are drawn by the crate's one renderer ([`crate::figures::svg`]);
+/// this path stays for its users (`report::figure::validate`, ...).
+pub use crate::figures::svg as figure;
 pub mod format;
 mod html;
 mod markdown;

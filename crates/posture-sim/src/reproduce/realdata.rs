@@ -122,6 +122,7 @@ pub(crate) fn grid_series(
         high: Some(hi),
         style,
         color,
+        ..Series::default()
     }
 }
 

@@ -160,6 +160,7 @@ pub(super) fn table_magnitudes(
                 high: Some(hi),
                 style: SeriesStyle::Points,
                 color: 0,
+                ..Series::default()
             }],
             hlines: vec![
                 RefLine {
@@ -334,6 +335,7 @@ impl PointSet {
                     high: Some(self.hi),
                     style: SeriesStyle::Points,
                     color: 0,
+                    ..Series::default()
                 },
                 Series {
                     label: "paper".into(),
