@@ -169,23 +169,39 @@ pub fn tick_label(v: f64) -> String {
     trim(format!("{v:.decimals$}"))
 }
 
-/// Draw the mesh of `chart`: light grid lines, numeric tick labels ([`tick_label`]) and the
-/// axes' descriptions; no numeric x labels on a categorical axis.
+/// A tick at `v` on a linear axis spanning `range`: 0 where it is 0 but for rounding
+/// (plotters' ticks are sums of steps, `-2.22e-16` for the 0 of -1 .. 1).
+fn snapped(v: f64, (lo, hi): (f64, f64)) -> f64 {
+    if v.abs() <= 1e-12 * (hi - lo).abs() {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// Draw the mesh of `chart` over the axis ranges `x`, `y`: light grid lines, numeric tick
+/// labels ([`tick_label`], a linear axis' rounded zero as 0) and the axes' descriptions; no
+/// numeric x labels on a categorical axis.
 pub(super) fn draw_mesh<DB, X, Y>(
     chart: &mut Chart<'_, DB, X, Y>,
     p: &Panel,
     categorical: bool,
+    (x, y): ((f64, f64), (f64, f64)),
 ) -> Result<()>
 where
     DB: DrawingBackend,
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
+    let label =
+        |v: f64, range: (f64, f64), log: bool| tick_label(if log { v } else { snapped(v, range) });
+    let x_label = |v: &f64| label(*v, x, p.x_log);
+    let y_label = |v: &f64| label(*v, y, p.y_log);
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(p.x_label.clone())
         .y_desc(p.y_label.clone())
-        .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
+        .x_label_formatter(&x_label)
+        .y_label_formatter(&y_label)
         .label_style((FONT, LABEL_FONT))
         .axis_desc_style((FONT, DESC_FONT))
         .light_line_style(LIGHT_GRID)
@@ -350,6 +366,16 @@ mod tests {
         assert_eq!(tick_label(2.5), "2.5");
         assert_eq!(tick_label(-40.0), "-40");
         assert_eq!(tick_label(0.0), "0");
+    }
+
+    #[test]
+    fn a_rounded_zero_tick_is_zero() {
+        assert_eq!(
+            tick_label(snapped(-2.220446049250313e-16, (-1.1, 1.1))),
+            "0"
+        );
+        assert_eq!(tick_label(snapped(1e-7, (0.0, 2e-6))), "1e-7");
+        assert_eq!(snapped(0.5, (-1.0, 1.0)), 0.5);
     }
 
     #[test]

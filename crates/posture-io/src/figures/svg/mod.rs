@@ -18,10 +18,10 @@
 //! course, every k-th point of a path in a plane). A panel with nothing to draw shows its
 //! note (or "no data").
 //!
-//! The jobs are split by file: [`layout`] (the page and the grid), [`panel`] (one panel),
+//! The jobs are split by file: [`layout`] (the page and the grid), `panel` (one panel),
 //! [`axes`] (ranges, mesh, tick labels), [`prepare`] (the drawable points and thinning),
-//! [`series`] (drawing the data), [`legend`], [`text`] (fitting and wrapping) and [`style`]
-//! (fonts, colours).
+//! `series` (drawing the data), `legend` (swatches and the corner), `markers` (cross,
+//! square, asterisk), `text` (fitting and wrapping) and `style` (fonts, colours).
 //!
 //! A figure that cannot be drawn as specified (no panels, no columns, series whose lengths
 //! differ, a name that is not a file stem, ...) is an [`IoError::Figure`] naming the figure;

@@ -147,7 +147,7 @@ where
     let mut chart = builder(area, p, ticks.area_px())
         .build_cartesian_2d(xr, yr)
         .map_err(pe)?;
-    axes::draw_mesh(&mut chart, p, !c.ticks.is_empty())?;
+    axes::draw_mesh(&mut chart, p, !c.ticks.is_empty(), (c.x, c.y))?;
     // Back to front: shaded intervals, bands, reference lines, the series.
     let mut any_label = series::shades(&mut chart, p, c.x, c.y)?;
     any_label |= series::bands(&mut chart, p, c.prep)?;
