@@ -129,8 +129,8 @@ fn figures_from_simulate_and_from_the_mcap_file_are_valid_and_show_the_data() {
     }
     let svg = |f: &str| std::fs::read_to_string(figs2.join(f)).unwrap();
     let has = |t: &[(String, String, f64)], s: &str| t.iter().any(|(_, c, _)| c.contains(s));
-    // Two-panel figures are 800 px high with a 62 px title: the panels split at 431 px.
-    let mid = 62.0 + (800.0 - 62.0) / 2.0;
+    // Two-panel figures have a 62 px title band over two 369 px panels: they split at 431 px.
+    let mid = 62.0 + 369.0;
 
     // COP (Fig 4).
     let t = texts(&svg("cop.svg"));

@@ -17,7 +17,7 @@ use crate::error::{IoError, Result};
 /// Name of the figure.
 pub const FIT_SDF_FIGURE: &str = "fit_sdf.svg";
 
-/// Panel of the figure (1000 x 620 px with the title band, as before).
+/// Panel of the figure: what the 1000 x 620 px figure had under its 62 px title band.
 const PANEL: (u32, u32) = (1000, 558);
 /// The recorded trials' band (a grey the palette does not hold).
 const GREY: [u8; 3] = [120, 120, 120];

@@ -26,7 +26,7 @@ pub const POLE_FIGURES: [&str; 3] = [
     "fig6_estimator.svg",
 ];
 
-/// Panel of a pole map (900 x 700 px with the title band, as before).
+/// Panel of a pole map: what the 900 x 700 px figure had under its 62 px title band.
 const PANEL: (u32, u32) = (900, 638);
 /// The open-loop reference poles (lighter than the frame's grey text).
 const GREY: [u8; 3] = [170, 170, 170];

@@ -28,7 +28,7 @@ pub const ELLIPSE_PROBABILITY: f64 = 0.95;
 /// Points on the drawn ellipse's outline.
 const ELLIPSE_POINTS: usize = 360;
 /// Cells of the stabilogram's grid: the two time courses on the left, the plane on the
-/// right over both rows (1300 x 720 px with the title band, as before).
+/// right over both rows (the 1300 x 658 px the figure had under its 62 px title band).
 const STABILOGRAM_CELL: (u32, u32) = (650, 329);
 
 /// The figure files of the recording read from `path`: `STEM_stabilogram.svg`,

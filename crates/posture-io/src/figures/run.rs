@@ -13,8 +13,9 @@ pub(super) const GREEN: usize = 1;
 pub(super) const RED: usize = 2;
 /// Black, for points that are no series' colour (a critical point, a mean, a recording).
 pub(super) const BLACK: [u8; 3] = [0, 0, 0];
-/// Panels of a one-panel and of a two-panel run figure (1000 px wide, with the 62 px title
-/// band 560 and 800 px high as before, plus the foot).
+/// Panels of a one-panel and of a two-panel run figure: 1000 px wide, and the 498 and 2 x 369
+/// px under the 62 px title band that the 560 and 800 px high figures had before (now with
+/// the renderer's 14 px foot under them).
 pub(super) const PANEL_ONE: (u32, u32) = (1000, 498);
 pub(super) const PANEL_TWO: (u32, u32) = (1000, 369);
 /// Legend label of the intervals in which a perturbation acts.
@@ -315,4 +316,19 @@ pub(super) fn sdf(
         figure("sdf", title, vec![panel]),
         layout(subtitle, PANEL_ONE),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_without_an_sdf_says_so_in_its_panel() {
+        let (fig, frame) = sdf("SDF".into(), "scenario", None, None);
+        let svg = super::super::svg::render(&fig, &frame).unwrap();
+        assert!(svg.contains("run too short for the stabilogram diffusion function"));
+        assert!(svg.contains("scenario"));
+        // The axes are not drawn without data: no tick of the time axis.
+        assert!(!svg.contains("time interval"));
+    }
 }

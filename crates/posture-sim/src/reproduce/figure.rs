@@ -111,7 +111,8 @@ pub enum Marker {
 }
 
 /// How a figure is framed on its page. The report's figures use the default: a title, a grid
-/// of 540 x 380 px panels, the caption under it.
+/// of 540 x 380 px panels, the caption under it. (Beside the [`Figure`] rather than in it:
+/// every figure of the study is a struct literal naming all of `Figure`'s fields.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Layout {
     /// A grey line under the title (the scenario of a run); empty: none.
@@ -155,7 +156,8 @@ pub struct Series {
     /// The marker of a `Points` series.
     #[serde(default)]
     pub marker: Marker,
-    /// A line drawn back to its first point (an outline, such as a prediction ellipse).
+    /// A line drawn back to its first point (an outline, such as a prediction ellipse), when
+    /// no undrawable value breaks it.
     #[serde(default)]
     pub closed: bool,
     /// Colour as RGB, instead of the palette's `color` (black, or a grey for references).

@@ -118,7 +118,7 @@ pub(super) fn thinned(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
     }
     let stride = run.len().div_ceil(MAX_DRAWN_POINTS);
     let mut out: Vec<(f64, f64)> = run.iter().step_by(stride).copied().collect();
-    if (run.len() - 1) % stride != 0 {
+    if !(run.len() - 1).is_multiple_of(stride) {
         out.push(run[run.len() - 1]);
     }
     out
