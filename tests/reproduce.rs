@@ -1,16 +1,16 @@
 //! The reproduction study as a whole: every claim the issue names is present with a verdict,
-//! and the claims set beside the shared recordings are judged from them.
+//! and the claims set beside the bundled recordings are judged from them.
 
 mod common;
 
 use common::{bds_dir, bds_trials};
-use posture::sim::reproduce::{
+use posture::study::reproduce::{
     reproduce, PaperSelection, RecordedSubject, ReproSettings, Verdict, CLAIM_IDS,
 };
 
 /// Subject 1's and subject 12's eyes-open, firm-surface trials.
 fn subjects() -> Vec<RecordedSubject> {
-    let dir = bds_dir().expect("the shared recordings (set POSTURE_BDS_DIR)");
+    let dir = bds_dir();
     let load = |names: &[&str]| bds_trials(&dir, names);
     vec![
         RecordedSubject {

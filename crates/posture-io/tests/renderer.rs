@@ -5,7 +5,7 @@
 
 use posture_io::figures::svg::{render, render_figure, MAX_DRAWN_POINTS};
 use posture_io::IoError;
-use posture_sim::reproduce::figure::{
+use posture_study::reproduce::figure::{
     Bounds, Figure, Layout, Marker, Panel, Series, SeriesStyle, Shade,
 };
 

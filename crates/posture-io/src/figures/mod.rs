@@ -8,9 +8,9 @@
 //! | `torques.svg` | Fig 6  | applied ankle and hip torques against time, N m                   |
 //! | `sdf.svg`     | Fig 8  | stabilogram diffusion function with its two-region fit, mm² vs s  |
 //!
-//! Every figure of the crate is a declarative [`posture_sim::reproduce::Figure`] (panels of
+//! Every figure of the crate is a declarative [`posture_study::reproduce::Figure`] (panels of
 //! series, bands, shaded intervals, markers, reference lines, with its
-//! [`posture_sim::reproduce::figure::Layout`]) built by the modules here and drawn by the one
+//! [`posture_study::reproduce::figure::Layout`]) built by the modules here and drawn by the one
 //! renderer, [`svg`], which also draws the reproduction report's figures: one style, one
 //! set of axis, legend and thinning rules. No numerics here: the SDF curve and its fit are
 //! the run summary's (`posture_sim`), as are the rms and range in the subtitles. Long runs

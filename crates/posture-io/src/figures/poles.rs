@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use posture_sim::poles::{Pole, PoleReport};
-use posture_sim::reproduce::figure::{Bounds, Marker, Panel, Series, SeriesStyle};
+use posture_study::reproduce::figure::{Bounds, Marker, Panel, Series, SeriesStyle};
 
 use super::run::{figure, layout, BLUE, GREEN, RED};
 use super::svg;

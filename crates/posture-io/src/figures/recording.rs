@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use posture_metrics as metrics;
-use posture_sim::reproduce::figure::{Figure, Panel, Series, SeriesStyle};
+use posture_study::reproduce::figure::{Figure, Panel, Series, SeriesStyle};
 
 use super::run::{self, layout, line, time_panel, BLACK, BLUE, GREEN, RED};
 use super::{svg, Staged};
@@ -124,7 +124,7 @@ fn stabilogram(
     a: &TrialAnalysis,
     file: &str,
     ellipse: &metrics::PredictionEllipse,
-) -> (Figure, posture_sim::reproduce::figure::Layout) {
+) -> (Figure, posture_study::reproduce::figure::Layout) {
     let mm = |v: &[f64]| v.iter().map(|x| 1e3 * x).collect::<Vec<_>>();
     let (ap, ml) = (mm(&rec.ap_m), mm(&rec.ml_m));
     let t: Vec<f64> = (0..rec.len()).map(|k| k as f64 / rec.rate_hz).collect();

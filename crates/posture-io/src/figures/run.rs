@@ -3,7 +3,7 @@
 //! (shared with the figure of a recording). Drawn by [`super::svg`].
 
 use posture_metrics as metrics;
-use posture_sim::reproduce::figure::{Bounds, Figure, Layout, Panel, Series, SeriesStyle, Shade};
+use posture_study::reproduce::figure::{Bounds, Figure, Layout, Panel, Series, SeriesStyle, Shade};
 
 use super::PlotData;
 

@@ -5,7 +5,7 @@ use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use posture_sim::reproduce::figure::{Bounds, Panel};
+use posture_study::reproduce::figure::{Bounds, Panel};
 
 use super::prepare::drawable;
 use super::style::{DESC_FONT, FONT, LABEL_FONT, LIGHT_GRID};

@@ -3,7 +3,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use posture_sim::reproduce::figure::{Figure, Layout};
+use posture_study::reproduce::figure::{Figure, Layout};
 
 use super::style::{CAPTION_FONT, CAPTION_GREY, FONT, GREY_, SUBTITLE_FONT, TITLE_FONT};
 use super::text::{chars_fitting, wrap};

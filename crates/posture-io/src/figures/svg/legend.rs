@@ -4,7 +4,7 @@
 use plotters::chart::SeriesAnno;
 use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
-use posture_sim::reproduce::figure::Marker;
+use posture_study::reproduce::figure::Marker;
 
 use super::pe;
 use super::style::{BAND_SWATCH_ALPHA, FONT, GREY_, LABEL_FONT, SHADE_, SHADE_ALPHA};

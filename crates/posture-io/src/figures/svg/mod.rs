@@ -40,7 +40,7 @@ mod text;
 
 use plotters::coord::cartesian::Cartesian2d;
 use plotters::prelude::ChartContext;
-use posture_sim::reproduce::figure::{Figure, Layout, SeriesStyle};
+use posture_study::reproduce::figure::{Figure, Layout, SeriesStyle};
 
 use crate::error::{IoError, Result};
 

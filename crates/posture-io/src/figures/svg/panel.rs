@@ -5,7 +5,7 @@ use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use posture_sim::reproduce::figure::Panel;
+use posture_study::reproduce::figure::Panel;
 
 use super::axes::{self, TickLayout};
 use super::prepare::{drawable, Prepared};

@@ -1,7 +1,7 @@
 //! A panel's drawable data: the runs of consecutive drawable points of each series and of
 //! its band, thinned to at most [`MAX_DRAWN_POINTS`] points per line.
 
-use posture_sim::reproduce::figure::Panel;
+use posture_study::reproduce::figure::Panel;
 
 /// Most points drawn per line (pairs of min and max per bucket of samples).
 pub const MAX_DRAWN_POINTS: usize = 4000;

@@ -5,7 +5,7 @@
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use posture_sim::reproduce::figure::{Marker, Panel, Series, SeriesStyle};
+use posture_study::reproduce::figure::{Marker, Panel, Series, SeriesStyle};
 
 use super::legend::{self, Swatch, MAX_SWATCH_RADIUS_PX};
 use super::prepare::{drawable, thinned, Prepared};

@@ -1,7 +1,7 @@
 //! The renderer's fonts and colours (one style for every figure of the crate).
 
 use plotters::style::RGBColor;
-use posture_sim::reproduce::figure::Series;
+use posture_study::reproduce::figure::Series;
 
 /// Font family of every text.
 pub(super) const FONT: &str = "sans-serif";
