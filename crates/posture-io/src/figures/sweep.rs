@@ -8,8 +8,8 @@
 //! The time courses are those of each row's first seed; the ratio is the row's (the mean over
 //! seeds when there are several). No numerics here.
 
-use posture_study::reproduce::figure::{Bounds, Marker, Panel, Series, SeriesStyle};
 use posture_sim::sweep::SweepResult;
+use posture_study::reproduce::figure::{Bounds, Marker, Panel, Series, SeriesStyle};
 
 use super::run::{figure, layout, line, time_panel, PANEL_ONE, PANEL_TWO};
 use super::svg;
