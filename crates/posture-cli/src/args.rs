@@ -285,7 +285,9 @@ pub struct SimulateArgs {
 /// `--initial-state`: the library's parser (`posture_sim::limits::parse_state`).
 fn parse_initial_state(text: &str) -> Result<[f64; 4], String> {
     posture_sim::limits::parse_state("--initial-state", text).map_err(|e| match e {
-        posture_sim::SimError::InvalidParameter { valid, .. } => valid,
+        posture_sim::SimError::InvalidParameter(posture_sim::InvalidParameter {
+            valid, ..
+        }) => valid,
         e => e.to_string(),
     })
 }

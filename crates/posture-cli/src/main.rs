@@ -2,7 +2,7 @@
 //!
 //! This binary parses, validates, calls the library crates and formats their results; it
 //! holds no numerics. All errors flow to [`exit_code`], the one place that maps them to
-//! exit codes: 2 for invalid input (a named parameter with a bad value), 1 for runtime
+//! exit codes (by their [`posture_core::ErrorKind`], see [`exit`]): 2 for invalid input (a named parameter with a bad value), 1 for runtime
 //! failures, 130 for a run stopped by Ctrl-C (its output files are complete, holding the steps
 //! simulated until then; an MCAP file says `truncated` in its metadata; `fit` and `reproduce`
 //! write nothing). Standard output
@@ -13,6 +13,7 @@
 mod args;
 mod body_arg;
 mod commands;
+mod exit;
 mod output;
 mod outputs;
 
@@ -57,7 +58,9 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(err) if is_broken_pipe(&err) => ExitCode::from(EXIT_BROKEN_PIPE),
+        Err(err) if exit::classify(&err) == exit::Failure::BrokenPipe => {
+            ExitCode::from(exit_code(&err))
+        }
         Err(err) => {
             // Not eprintln!: a closed stderr must not turn an error into a panic.
             let _ = writeln!(std::io::stderr(), "error: {}", message(&err));
@@ -79,17 +82,6 @@ fn message(err: &anyhow::Error) -> String {
         }
     }
     s
-}
-
-/// Exit code when standard output was closed by its reader: `128 + SIGPIPE`.
-const EXIT_BROKEN_PIPE: u8 = 141;
-
-/// Whether `err` is standard output closed by its reader (`EPIPE`).
-fn is_broken_pipe(err: &anyhow::Error) -> bool {
-    err.chain().any(|c| {
-        c.downcast_ref::<output::StdoutError>()
-            .is_some_and(|e| e.0.kind() == std::io::ErrorKind::BrokenPipe)
-    })
 }
 
 /// This build of `posture-cli`, as written into its MCAP files.
@@ -120,35 +112,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// The one place that maps errors to exit codes: bad input is 2, everything else 1.
+/// The exit code of `err`: [`exit::classify`] and the one table [`exit::exit_code`].
 fn exit_code(err: &anyhow::Error) -> u8 {
-    for cause in err.chain() {
-        if cause.downcast_ref::<Interrupted>().is_some()
-            || cause.downcast_ref::<Cancelled>().is_some()
-        {
-            return 130;
-        }
-        if cause.downcast_ref::<InputError>().is_some() {
-            return 2;
-        }
-        let bad_input = if let Some(e) = cause.downcast_ref::<posture_model::ModelError>() {
-            Some(e.is_bad_input())
-        } else if let Some(e) = cause.downcast_ref::<posture_mpc::MpcError>() {
-            Some(e.is_bad_input())
-        } else if let Some(e) = cause.downcast_ref::<posture_metrics::MetricsError>() {
-            Some(e.is_bad_input())
-        } else if let Some(e) = cause.downcast_ref::<posture_io::forceplate::ForcePlateError>() {
-            Some(e.is_bad_input())
-        } else if let Some(e) = cause.downcast_ref::<posture_io::IoError>() {
-            Some(e.is_bad_input())
-        } else {
-            cause
-                .downcast_ref::<posture_sim::SimError>()
-                .map(|e| e.is_bad_input())
-        };
-        if let Some(bad) = bad_input {
-            return if bad { 2 } else { 1 };
-        }
-    }
-    1
+    exit::exit_code(exit::classify(err))
 }

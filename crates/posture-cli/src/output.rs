@@ -28,7 +28,7 @@ pub fn matrix_text<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
     s
 }
 
-/// Standard output could not be written (a closed pipe, `/dev/full`). [`crate::exit_code`]
+/// Standard output could not be written (a closed pipe, `/dev/full`). [`crate::exit::classify`]
 /// makes a closed pipe (`EPIPE`) a quiet exit and anything else an I/O error (exit 1).
 #[derive(Debug, thiserror::Error)]
 #[error("cannot write to standard output: {0}")]

@@ -1,13 +1,13 @@
 //! The error type of `posture-io`.
 //!
-//! Every variant knows whether it was caused by the caller's input
-//! ([`IoError::is_bad_input`]): a file to read that cannot be read or is not one of ours, an
-//! output path that cannot be used. Everything else (a write that fails, a full disk, a figure
-//! that cannot be drawn) is a failure. The CLI's exit code and Python's exception type are both
-//! taken from that one classification.
+//! Every variant has a [`posture_core::ErrorKind`] ([`Classify::kind`]): bad input for a file
+//! to read that cannot be read or is not one of ours, an output path that cannot be used or a
+//! run with nothing to write; I/O for a write that fails or a full disk. The CLI's exit code
+//! and Python's exception type are both taken from that one classification.
 
 use std::path::PathBuf;
 
+use posture_core::{Classify, ErrorKind};
 use thiserror::Error;
 
 /// Everything that can go wrong while reading or writing files.
@@ -67,18 +67,33 @@ pub enum IoError {
     Figure(String),
 }
 
-impl IoError {
-    /// `true` when the caller's input caused the error (exit code 2, Python `ValueError`);
-    /// `false` for a failure of an output (exit code 1, Python `OSError`).
-    pub fn is_bad_input(&self) -> bool {
+impl Classify for IoError {
+    /// Bad input for a file to read that is not one of ours, an unusable output path, or a run
+    /// with nothing to write; [`ErrorKind::Io`] for a failure of the operating system or of the
+    /// MCAP writer underneath (a write error, a full disk); [`ErrorKind::Numerical`] for values
+    /// that cannot be written or drawn (a non-finite value in a trajectory, a figure beyond the
+    /// drawable range).
+    fn kind(&self) -> ErrorKind {
         match self {
-            Self::InvalidFile { .. } | Self::InvalidOutput { .. } => true,
-            Self::EmptyRun(_)
-            | Self::Write { .. }
-            | Self::Mcap(_)
-            | Self::NonFinite { .. }
-            | Self::Figure(_) => false,
+            Self::InvalidFile { .. } | Self::InvalidOutput { .. } | Self::EmptyRun(_) => {
+                ErrorKind::BadInput
+            }
+            Self::Write { .. } | Self::Mcap(_) => ErrorKind::Io,
+            Self::NonFinite { .. } | Self::Figure(_) => ErrorKind::Numerical,
         }
+    }
+}
+
+impl IoError {
+    /// `true` when the caller's input caused the error ([`Classify::kind`] is
+    /// [`ErrorKind::BadInput`]: exit code 2, Python `ValueError`).
+    pub fn is_bad_input(&self) -> bool {
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
     }
 
     /// The same error with the parameter named `name` (for example `FILE.mcap` in the CLI,

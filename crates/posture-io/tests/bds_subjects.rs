@@ -134,7 +134,7 @@ fn other_conditions_and_case_insensitive_names() {
 #[test]
 fn bad_condition_names_are_rejected_with_the_valid_values() {
     let e = load_bds_subjects(Path::new("/nonexistent"), "Half", "Firm").unwrap_err();
-    assert!(matches!(e, ForcePlateError::InvalidOption { .. }), "{e}");
+    assert!(matches!(e, ForcePlateError::InvalidOption(_)), "{e}");
     assert_eq!(e.to_string(), "invalid vision = Half: one of Open, Closed");
     let e = load_bds_subjects(Path::new("/nonexistent"), "Open", "Ice").unwrap_err();
     assert_eq!(e.to_string(), "invalid surface = Ice: one of Firm, Foam");

@@ -198,7 +198,7 @@ fn bad_files_name_file_and_field() {
     assert!(message.contains("FORCE_PLATFORM:USED = 1"), "{message}");
     assert!(matches!(
         parse_c3d(&bytes, Path::new("x.c3d"), 0),
-        Err(ForcePlateError::InvalidOption { .. })
+        Err(ForcePlateError::InvalidOption(_))
     ));
     let two = std::fs::read(fixture("bds_two_plates_type4.c3d")).unwrap();
     let (field, message) = c3d_error(&two, 3);

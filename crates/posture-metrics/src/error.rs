@@ -1,5 +1,6 @@
 //! The error type of `posture-metrics` and the input checks shared by its functions.
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong in `posture-metrics`: always bad input (a series that is too
@@ -7,21 +8,28 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MetricsError {
     /// A parameter or sample is non-finite, out of range or inconsistent with another.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidParameter {
-        /// Parameter name as the user knows it (for example `cop[12]`, `dt`).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// The valid range or set, in words.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] InvalidParameter),
+}
+
+impl Classify for MetricsError {
+    /// Always [`ErrorKind::BadInput`].
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::InvalidParameter(_) => ErrorKind::BadInput,
+        }
+    }
 }
 
 impl MetricsError {
     /// `true` when the error was caused by the caller's input (always, for this crate).
     pub fn is_bad_input(&self) -> bool {
-        true
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
     }
 }
 
@@ -37,16 +45,14 @@ const LAG_COUNT_REL_SLACK: f64 = 1e-9;
 /// differences stay finite (an absurd series is an error, never a NaN or infinite metric).
 pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e100;
 
+/// [`MetricsError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
+/// compactly).
 pub(crate) fn invalid(
     name: impl Into<String>,
-    value: impl ToString,
+    value: impl std::fmt::Display,
     valid: impl Into<String>,
 ) -> MetricsError {
-    MetricsError::InvalidParameter {
-        name: name.into(),
-        value: value.to_string(),
-        valid: valid.into(),
-    }
+    MetricsError::InvalidParameter(InvalidParameter::new(name, value, valid))
 }
 
 /// `x` must have at least `min_len` samples, all finite.

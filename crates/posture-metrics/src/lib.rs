@@ -65,6 +65,7 @@ pub use planar::{
     f_quantile_2, planar_cop_metrics, prediction_ellipse, prediction_ellipse_area_cm2,
     resultant_mean_frequency_hz, resultant_mean_speed_cm_s, PlanarCopMetrics, PredictionEllipse,
 };
+pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use psd::{welch, Psd, WelchOptions};
 pub use sdf::{max_lag_for_record, stabilogram_diffusion, SdfCurve, DEFAULT_SDF_MAX_LAG_S};
 pub use sway::{joint_energy_j, joint_metrics, sd_deg, JointMetrics};

@@ -22,7 +22,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 fn name_of(e: MetricsError) -> String {
     match e {
-        MetricsError::InvalidParameter { name, .. } => name,
+        MetricsError::InvalidParameter(posture_metrics::InvalidParameter { name, .. }) => name,
     }
 }
 

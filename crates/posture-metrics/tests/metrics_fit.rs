@@ -57,7 +57,11 @@ fn rel(a: f64, b: f64) -> f64 {
 
 fn param(e: MetricsError) -> (String, String, String) {
     match e {
-        MetricsError::InvalidParameter { name, value, valid } => (name, value, valid),
+        MetricsError::InvalidParameter(posture_metrics::InvalidParameter {
+            name,
+            value,
+            valid,
+        }) => (name, value, valid),
     }
 }
 

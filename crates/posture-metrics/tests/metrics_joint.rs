@@ -24,7 +24,11 @@ fn deg_to_rad(v: &[f64]) -> Vec<f64> {
 
 fn param(e: MetricsError) -> (String, String, String) {
     match e {
-        MetricsError::InvalidParameter { name, value, valid } => (name, value, valid),
+        MetricsError::InvalidParameter(posture_metrics::InvalidParameter {
+            name,
+            value,
+            valid,
+        }) => (name, value, valid),
     }
 }
 

@@ -19,7 +19,11 @@ const N_SE: f64 = 5.0;
 
 fn param(e: MetricsError) -> (String, String, String) {
     match e {
-        MetricsError::InvalidParameter { name, value, valid } => (name, value, valid),
+        MetricsError::InvalidParameter(posture_metrics::InvalidParameter {
+            name,
+            value,
+            valid,
+        }) => (name, value, valid),
     }
 }
 

@@ -1,5 +1,6 @@
 //! The error type of `posture-model`.
 
+pub use posture_core::{compact, fmt_num, Classify, ErrorKind, InvalidParameter, Num};
 use thiserror::Error;
 
 /// Everything that can go wrong in `posture-model`. Each variant names the parameter, the
@@ -7,15 +8,8 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
     /// A parameter is non-finite, out of range or inconsistent with another.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidParameter {
-        /// Parameter name as the user knows it (for example `trunk.com`).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// The valid range or set, in words.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] InvalidParameter),
     /// A delay that is not a whole number of sampling intervals.
     #[error(
         "invalid {name} = {} s: not a multiple of dt = {} s; nearest valid delays are {} s and {} s",
@@ -49,64 +43,40 @@ pub enum ModelError {
     Singular(String),
 }
 
+impl Classify for ModelError {
+    /// Every variant is bad input but a singular matrix, which is a degenerate computation.
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::InvalidParameter(_)
+            | Self::DelayNotMultiple { .. }
+            | Self::UnknownPreset { .. }
+            | Self::Toml(_) => ErrorKind::BadInput,
+            Self::Singular(_) => ErrorKind::Numerical,
+        }
+    }
+}
+
 impl ModelError {
-    /// `true` when the caller's input caused the error (every variant but a singular matrix,
-    /// which is a degenerate computation); the one classification behind exit codes and Python
-    /// exception types.
+    /// `true` when the caller's input caused the error ([`Classify::kind`] is
+    /// [`ErrorKind::BadInput`]).
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Self::Singular(_))
+        Classify::is_bad_input(self)
     }
 
-    /// Shorthand for [`ModelError::InvalidParameter`].
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
+    }
+
+    /// [`ModelError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly).
     pub fn invalid(
         name: impl Into<String>,
-        value: impl ToString,
+        value: impl std::fmt::Display,
         valid: impl Into<String>,
     ) -> Self {
-        Self::InvalidParameter {
-            name: name.into(),
-            value: compact(value.to_string()),
-            valid: valid.into(),
-        }
+        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
     }
-}
-
-/// A formatted value made readable: a string that is a finite number outside the everyday
-/// range (`1e308` printed by `{}` as 309 digits) is rewritten as [`Num`] writes it; any
-/// other string is returned as is. Every `invalid(...)` constructor of the libraries passes
-/// its value through this.
-pub fn compact(value: String) -> String {
-    match value.parse::<f64>() {
-        // Integers up to 20 digits (any u64) are left alone; a float's `{}` is longer or has
-        // a decimal point.
-        Ok(v) if v.is_finite() && value.len() > 12 && (value.contains('.') || value.len() > 20) => {
-            Num(v).to_string()
-        }
-        _ => value,
-    }
-}
-
-/// A number formatted for a message: as `{}` in the everyday range, in scientific notation
-/// (`1e308`, `2.5e-12`) when it is huge or tiny, so that an absurd input such as `1e308` reads
-/// as itself instead of 309 digits. Non-finite values print as `NaN`, `inf`, `-inf`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Num(pub f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let v = self.0;
-        let a = v.abs();
-        if v.is_finite() && v != 0.0 && !(1e-4..1e9).contains(&a) {
-            write!(f, "{v:e}")
-        } else {
-            write!(f, "{v}")
-        }
-    }
-}
-
-/// [`Num`] as a string.
-pub fn fmt_num(v: f64) -> String {
-    Num(v).to_string()
 }
 
 /// Result alias of this crate.

@@ -49,4 +49,5 @@ pub use error::{compact, fmt_num, ModelError, Num, Result};
 pub use extended::{ExtendedPlant, ExtendedSettings, StateBlock};
 pub use linear::{LinearModel, Mode};
 pub use pade::{pade_coefficients, Pade, MAX_PADE_ORDER};
+pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use units::{UnitSystem, Units};

@@ -150,7 +150,11 @@ fn mutations() -> Vec<Mutation> {
 
 fn expect_invalid(body: &Body, field: &str, what: &str) {
     match body.validate() {
-        Err(ModelError::InvalidParameter { name, value, valid }) => {
+        Err(ModelError::InvalidParameter(posture_model::InvalidParameter {
+            name,
+            value,
+            valid,
+        })) => {
             assert_eq!(name, field, "{what}: wrong field named ({value}: {valid})");
             assert!(!valid.is_empty());
         }
@@ -160,7 +164,9 @@ fn expect_invalid(body: &Body, field: &str, what: &str) {
     assert!(
         matches!(
             LinearModel::linearize(body),
-            Err(ModelError::InvalidParameter { .. })
+            Err(ModelError::InvalidParameter(
+                posture_model::InvalidParameter { .. }
+            ))
         ),
         "{what}"
     );
@@ -312,7 +318,9 @@ fn toml_errors() {
         ("[limits]\ntheta1_min = nan", "limits.theta1_min"),
     ] {
         match Body::from_toml_str(text) {
-            Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, field, "{text}"),
+            Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
+                assert_eq!(name, field, "{text}")
+            }
             other => panic!("{text}: {other:?}"),
         }
     }

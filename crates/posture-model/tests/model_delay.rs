@@ -207,7 +207,9 @@ fn predictor_gives_the_state_when_the_command_acts() {
             // Wrong number of torques is an error naming the argument.
             let bad = vec![Vector2::zeros(); ns + na + 1];
             match delays.predict(&m, &Vector4::zeros(), &bad) {
-                Err(ModelError::InvalidParameter { name, .. }) => {
+                Err(ModelError::InvalidParameter(posture_model::InvalidParameter {
+                    name, ..
+                })) => {
                     assert_eq!(name, "acting_torques.len()")
                 }
                 other => panic!("{other:?}"),
@@ -320,14 +322,16 @@ fn bad_delays_and_dt_are_named() {
         (0.1, f64::INFINITY, "dt"),
     ] {
         match delay_steps("sensory_delay", value, dt) {
-            Err(ModelError::InvalidParameter { name, .. }) => {
+            Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
                 assert_eq!(name, want, "{value} at {dt}")
             }
             other => panic!("{value} at dt {dt}: {other:?}"),
         }
     }
     match DelaySteps::from_seconds(0.1, -0.1, 0.01) {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "motor_delay"),
+        Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
+            assert_eq!(name, "motor_delay")
+        }
         other => panic!("{other:?}"),
     }
 }

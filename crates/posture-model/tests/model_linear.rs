@@ -151,11 +151,15 @@ fn poles_scale_by_beta_and_round_trip() {
         // Converting twice in the same direction is refused.
         assert!(matches!(
             nd.nondimensional(&u),
-            Err(ModelError::InvalidParameter { .. })
+            Err(ModelError::InvalidParameter(
+                posture_model::InvalidParameter { .. }
+            ))
         ));
         assert!(matches!(
             si.dimensional(&u),
-            Err(ModelError::InvalidParameter { .. })
+            Err(ModelError::InvalidParameter(
+                posture_model::InvalidParameter { .. }
+            ))
         ));
     }
 }
@@ -513,7 +517,9 @@ fn discretize_rejects_bad_dt() {
     let lin = LinearModel::linearize(&Body::default()).unwrap();
     for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
         match lin.discretize(dt) {
-            Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "dt"),
+            Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
+                assert_eq!(name, "dt")
+            }
             other => panic!("dt = {dt}: {other:?}"),
         }
     }
@@ -537,7 +543,10 @@ fn dimensionless_discrete_model_is_the_documented_chain() {
     }
     for bad in [0.0, -0.01, f64::NAN] {
         match posture_model::DiscreteModel::dimensionless(&Body::default(), bad) {
-            Err(posture_model::ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "dt"),
+            Err(posture_model::ModelError::InvalidParameter(posture_model::InvalidParameter {
+                name,
+                ..
+            })) => assert_eq!(name, "dt"),
             other => panic!("dt = {bad}: {other:?}"),
         }
     }

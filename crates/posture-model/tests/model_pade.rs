@@ -48,7 +48,11 @@ fn pade_coefficients_match_closed_form_orders_1_to_6() {
 fn pade_order_out_of_range_is_an_error_naming_it() {
     for n in [0, 11, 100] {
         match Pade::new(n, 0.1) {
-            Err(ModelError::InvalidParameter { name, value, .. }) => {
+            Err(ModelError::InvalidParameter(posture_model::InvalidParameter {
+                name,
+                value,
+                ..
+            })) => {
                 assert_eq!(name, "pade_order");
                 assert_eq!(value, n.to_string());
             }
@@ -58,7 +62,9 @@ fn pade_order_out_of_range_is_an_error_naming_it() {
     assert!(Pade::new(10, 0.1).is_ok());
     for t in [0.0, -0.1, f64::NAN] {
         match Pade::new(4, t) {
-            Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "pade_delay"),
+            Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
+                assert_eq!(name, "pade_delay")
+            }
             other => panic!("delay {t}: {other:?}"),
         }
     }
@@ -341,7 +347,9 @@ fn extended_plant_zero_delay_and_bad_settings() {
         ..ExtendedSettings::default()
     };
     match ExtendedPlant::si(&body, &bad) {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "activation_tau"),
+        Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
+            assert_eq!(name, "activation_tau")
+        }
         other => panic!("{other:?}"),
     }
     let bad = ExtendedSettings {
@@ -349,7 +357,9 @@ fn extended_plant_zero_delay_and_bad_settings() {
         ..ExtendedSettings::default()
     };
     match ExtendedPlant::si(&body, &bad) {
-        Err(ModelError::InvalidParameter { name, .. }) => assert_eq!(name, "pade_order"),
+        Err(ModelError::InvalidParameter(posture_model::InvalidParameter { name, .. })) => {
+            assert_eq!(name, "pade_order")
+        }
         other => panic!("{other:?}"),
     }
 }

@@ -4,21 +4,15 @@
 //! breakdown). Solver *outcomes* (converged, hit the iteration cap, fell back to Clarabel) are
 //! status values returned next to a result, never errors.
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong in `posture-mpc`.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MpcError {
     /// A user-supplied parameter is outside its valid range.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidParameter {
-        /// Parameter name as the user knows it (for example `q`, `r1`, `horizon`).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// The valid range or set, in words.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] InvalidParameter),
     /// Matrix dimensions that do not fit together.
     #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
     DimensionMismatch {
@@ -59,16 +53,44 @@ pub enum MpcError {
     Model(#[from] posture_model::ModelError),
 }
 
-impl MpcError {
-    /// `true` when the caller's input caused the error: a parameter out of range, or a bad
-    /// input of the model crate. Dimension mismatches are bad input too (the caller handed
-    /// matrices that do not fit). Everything else is a failure of the computation.
-    pub fn is_bad_input(&self) -> bool {
+impl Classify for MpcError {
+    /// Bad input: a parameter out of range, matrices that do not fit together (the caller
+    /// handed them), or a bad input of the model crate. Everything else is a numerical failure
+    /// of the computation.
+    fn kind(&self) -> ErrorKind {
         match self {
-            Self::InvalidParameter { .. } | Self::DimensionMismatch { .. } => true,
-            Self::Model(e) => e.is_bad_input(),
-            _ => false,
+            Self::InvalidParameter(_) | Self::DimensionMismatch { .. } => ErrorKind::BadInput,
+            Self::NotStabilizable(_)
+            | Self::NotDetectable(_)
+            | Self::NoConvergence { .. }
+            | Self::NonFinite(_)
+            | Self::Singular(_)
+            | Self::SolverFailure(_) => ErrorKind::Numerical,
+            Self::Model(e) => e.kind(),
         }
+    }
+}
+
+impl MpcError {
+    /// `true` when the caller's input caused the error ([`Classify::kind`] is
+    /// [`ErrorKind::BadInput`]).
+    pub fn is_bad_input(&self) -> bool {
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
+    }
+
+    /// [`MpcError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly): the one constructor behind the crate's `invalid(...)` helpers.
+    pub fn invalid(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        valid: impl Into<String>,
+    ) -> Self {
+        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
     }
 }
 

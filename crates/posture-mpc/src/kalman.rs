@@ -109,11 +109,11 @@ impl KalmanNoise {
     /// [`MpcError::InvalidParameter`] naming the field.
     pub fn validate(&self) -> Result<()> {
         if !(self.sensor_sigma.is_finite() && self.sensor_sigma >= 0.0) {
-            return Err(MpcError::InvalidParameter {
-                name: "sensor_noise".into(),
-                value: self.sensor_sigma.to_string(),
-                valid: "a finite number >= 0 (standard deviation per sample)".into(),
-            });
+            return Err(MpcError::invalid(
+                "sensor_noise",
+                self.sensor_sigma,
+                "a finite number >= 0 (standard deviation per sample)",
+            ));
         }
         check_covariance("process noise covariance", &self.process_covariance)?;
         if let KalmanGain::TimeVarying { initial_covariance } = &self.gain {
@@ -128,10 +128,12 @@ impl KalmanNoise {
 const COV_PSD_TOL: f64 = 1e-12;
 
 fn check_covariance(name: &str, m: &Matrix4<f64>) -> Result<()> {
-    let bad = |why: String| MpcError::InvalidParameter {
-        name: name.into(),
-        value: why,
-        valid: "a finite, symmetric, positive semidefinite 4x4 matrix".into(),
+    let bad = |why: String| {
+        MpcError::invalid(
+            name,
+            why,
+            "a finite, symmetric, positive semidefinite 4x4 matrix",
+        )
     };
     if !m.iter().all(|v| v.is_finite()) {
         return Err(bad("a matrix with non-finite entries".into()));
@@ -528,18 +530,24 @@ mod tests {
         let d = DelaySteps::default();
         let e = KalmanPredictor::new(&model, d, &KalmanNoise::state(0.1, -1.0)).unwrap_err();
         assert!(
-            matches!(e, MpcError::InvalidParameter { ref name, .. } if name == "sensor_noise"),
+            matches!(e, MpcError::InvalidParameter(crate::InvalidParameter { ref name, .. }) if name == "sensor_noise"),
             "{e}"
         );
         let mut n = KalmanNoise::state(0.1, 0.1);
         n.process_covariance[(0, 0)] = -1.0;
         let e = KalmanPredictor::new(&model, d, &n).unwrap_err();
         assert!(
-            matches!(e, MpcError::InvalidParameter { ref name, .. } if name == "process noise covariance"),
+            matches!(e, MpcError::InvalidParameter(crate::InvalidParameter { ref name, .. }) if name == "process noise covariance"),
             "{e}"
         );
         let e = KalmanPredictor::new(&model, d, &KalmanNoise::state(f64::NAN, 0.1)).unwrap_err();
-        assert!(matches!(e, MpcError::InvalidParameter { .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                MpcError::InvalidParameter(crate::InvalidParameter { .. })
+            ),
+            "{e}"
+        );
         let mut kp = KalmanPredictor::new(&model, d, &KalmanNoise::state(0.1, 0.1)).unwrap();
         assert!(matches!(
             kp.predict_from(&Vector4::new(f64::NAN, 0.0, 0.0, 0.0)),

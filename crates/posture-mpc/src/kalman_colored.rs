@@ -100,19 +100,15 @@ impl ColoredNoise {
             ("sensor_sigma", self.sensor_sigma),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(MpcError::InvalidParameter {
-                    name: name.into(),
-                    value: v.to_string(),
-                    valid: "a finite number >= 0".into(),
-                });
+                return Err(MpcError::invalid(name, v, "a finite number >= 0"));
             }
         }
         if !(self.torque_ar >= 0.0 && self.torque_ar < 1.0) {
-            return Err(MpcError::InvalidParameter {
-                name: "torque_ar".into(),
-                value: self.torque_ar.to_string(),
-                valid: "a number in [0, 1)".into(),
-            });
+            return Err(MpcError::invalid(
+                "torque_ar",
+                self.torque_ar,
+                "a number in [0, 1)",
+            ));
         }
         Ok(())
     }
@@ -309,11 +305,11 @@ impl<const N: usize> AugmentedKalmanPredictor<N> {
         delays: DelaySteps,
     ) -> Result<Self> {
         if N < 4 {
-            return Err(MpcError::InvalidParameter {
-                name: "state dimension".into(),
-                value: N.to_string(),
-                valid: "at least the 4 measured states".into(),
-            });
+            return Err(MpcError::invalid(
+                "state dimension",
+                N,
+                "at least the 4 measured states",
+            ));
         }
         let (covariance, gain) = steady_state_filter(&f, &q, sensor_sigma)?;
         Ok(Self {

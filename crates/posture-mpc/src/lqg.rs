@@ -725,11 +725,7 @@ impl LqgController {
 // helpers
 
 fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> MpcError {
-    MpcError::InvalidParameter {
-        name: name.to_string(),
-        value: value.to_string(),
-        valid: valid.to_string(),
-    }
+    MpcError::invalid(name, value, valid)
 }
 
 fn to_faer(m: &DMatrix<f64>) -> faer::Mat<f64> {

@@ -80,27 +80,27 @@ pub const TORQUE_WEIGHT_RANGE: (f64, f64) = (1e-6, 1e6);
 /// weight (`q`, `r1`, `r2`), its value and the valid range.
 pub fn check_weights(q: f64, r1: f64, r2: f64) -> Result<()> {
     if !(q.is_finite() && (0.0..=MAX_COP_WEIGHT).contains(&q)) {
-        return Err(MpcError::InvalidParameter {
-            name: "q".into(),
-            value: posture_model::compact(q.to_string()),
-            valid: format!(
+        return Err(MpcError::invalid(
+            "q",
+            q,
+            format!(
                 "a number in [0, {}] (COP weight)",
                 posture_model::Num(MAX_COP_WEIGHT)
             ),
-        });
+        ));
     }
     let (lo, hi) = TORQUE_WEIGHT_RANGE;
     for (name, v) in [("r1", r1), ("r2", r2)] {
         if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            return Err(MpcError::InvalidParameter {
-                name: name.into(),
-                value: posture_model::compact(v.to_string()),
-                valid: format!(
+            return Err(MpcError::invalid(
+                name,
+                v,
+                format!(
                     "a number in [{}, {}] (torque weight)",
                     posture_model::Num(lo),
                     posture_model::Num(hi)
                 ),
-            });
+            ));
         }
     }
     Ok(())
@@ -299,13 +299,12 @@ pub fn design_activated(
 
 fn check_model(model: &DiscreteModel) -> Result<()> {
     if model.units != UnitSystem::Dimensionless {
-        return Err(MpcError::InvalidParameter {
-            name: "model units".into(),
-            value: format!("{:?}", model.units),
-            valid: "Dimensionless (LinearModel::nondimensional before discretize): the LQR \
-                    weights are defined in the paper's dimensionless units"
-                .into(),
-        });
+        return Err(MpcError::invalid(
+            "model units",
+            format!("{:?}", model.units),
+            "Dimensionless (LinearModel::nondimensional before discretize): the LQR \
+             weights are defined in the paper's dimensionless units",
+        ));
     }
     let finite = model.a.iter().all(|v| v.is_finite())
         && model.b.iter().all(|v| v.is_finite())
@@ -482,7 +481,9 @@ mod tests {
             (LqrWeights::new(1.0, 1.0, f64::INFINITY), "r2"),
         ] {
             match w {
-                Err(MpcError::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+                Err(MpcError::InvalidParameter(crate::InvalidParameter { name: n, .. })) => {
+                    assert_eq!(n, name)
+                }
                 other => panic!("expected an error naming {name}, got {other:?}"),
             }
         }
@@ -546,7 +547,9 @@ mod tests {
             .discretize(0.01)
             .unwrap();
         match design(&model, &LqrWeights::default()) {
-            Err(MpcError::InvalidParameter { name, .. }) => assert_eq!(name, "model units"),
+            Err(MpcError::InvalidParameter(crate::InvalidParameter { name, .. })) => {
+                assert_eq!(name, "model units")
+            }
             other => panic!("{other:?}"),
         }
     }

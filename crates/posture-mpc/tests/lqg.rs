@@ -439,7 +439,7 @@ fn lqg_rejects_bad_input() {
         &LqgSettings::default(),
     );
     assert!(
-        matches!(e, Err(MpcError::InvalidParameter { ref name, .. }) if name == "lqg plant units")
+        matches!(e, Err(MpcError::InvalidParameter(posture_mpc::InvalidParameter { ref name, .. })) if name == "lqg plant units")
     );
     let plant = paper_plant();
     let bad = LqgWeights {
@@ -447,7 +447,9 @@ fn lqg_rejects_bad_input() {
         ..LqgWeights::default()
     };
     let e = LqgDesign::new(&plant, &bad, &LqgNoise::default(), &LqgSettings::default());
-    assert!(matches!(e, Err(MpcError::InvalidParameter { ref name, .. }) if name == "r1"));
+    assert!(
+        matches!(e, Err(MpcError::InvalidParameter(posture_mpc::InvalidParameter { ref name, .. })) if name == "r1")
+    );
     let bad = LqgNoise {
         measurement: [1e-6, 1e-6, -1.0, 1e-6, 1e-6],
         ..LqgNoise::default()
@@ -459,11 +461,11 @@ fn lqg_rejects_bad_input() {
         &LqgSettings::default(),
     );
     assert!(
-        matches!(e, Err(MpcError::InvalidParameter { ref name, .. }) if name == "lqg measurement noise[2]")
+        matches!(e, Err(MpcError::InvalidParameter(posture_mpc::InvalidParameter { ref name, .. })) if name == "lqg measurement noise[2]")
     );
     let design = paper_design();
     assert!(
-        matches!(design.controller(0.0), Err(MpcError::InvalidParameter { ref name, .. }) if name == "dt")
+        matches!(design.controller(0.0), Err(MpcError::InvalidParameter(posture_mpc::InvalidParameter { ref name, .. })) if name == "dt")
     );
     let mut ctrl = design.controller(0.01).unwrap();
     assert!(matches!(

@@ -12,7 +12,7 @@ use posture_mpc::{Controller, MpcError};
 
 fn name_of(e: MpcError) -> String {
     match e {
-        MpcError::InvalidParameter { name, .. } => name,
+        MpcError::InvalidParameter(posture_mpc::InvalidParameter { name, .. }) => name,
         other => panic!("expected InvalidParameter, got {other:?}"),
     }
 }

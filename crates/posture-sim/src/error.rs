@@ -1,24 +1,17 @@
 //! The error type of `posture-sim`.
 //!
-//! Every variant knows whether it was caused by the caller's input
-//! ([`SimError::is_bad_input`]); the CLI's exit code and Python's exception type are both
-//! taken from that one classification.
+//! Every variant has a [`posture_core::ErrorKind`] ([`Classify::kind`]); the CLI's exit code
+//! and Python's exception type are both taken from that one classification.
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong while building or running a scenario.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SimError {
     /// A scenario parameter is outside its valid range.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidParameter {
-        /// Parameter name as the user knows it (for example `noise`, `seeds`).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// The valid range or set, in words.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] InvalidParameter),
     /// A scenario file that cannot be parsed.
     #[error("cannot parse scenario TOML: {0}")]
     Toml(String),
@@ -36,31 +29,40 @@ pub enum SimError {
     Recorder(String),
 }
 
-impl SimError {
-    /// Shorthand for [`SimError::InvalidParameter`].
-    pub fn invalid(
-        name: impl Into<String>,
-        value: impl ToString,
-        valid: impl Into<String>,
-    ) -> Self {
-        Self::InvalidParameter {
-            name: name.into(),
-            value: posture_model::compact(value.to_string()),
-            valid: valid.into(),
+impl Classify for SimError {
+    /// Bad input for a parameter or a scenario file; the kind of the wrapped error for the
+    /// model, controller and metrics errors; [`ErrorKind::Io`] for a recorder that failed.
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::InvalidParameter(_) | Self::Toml(_) => ErrorKind::BadInput,
+            Self::Model(e) => e.kind(),
+            Self::Mpc(e) => e.kind(),
+            Self::Metrics(e) => e.kind(),
+            Self::Recorder(_) => ErrorKind::Io,
         }
     }
+}
 
-    /// `true` when the caller's input caused the error (exit code 2, Python `ValueError`);
-    /// `false` for a failure of a computation or of an output (exit code 1, Python
-    /// `SolverError` or `OSError`).
+impl SimError {
+    /// [`SimError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly).
+    pub fn invalid(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        valid: impl Into<String>,
+    ) -> Self {
+        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
+    }
+
+    /// `true` when the caller's input caused the error ([`Classify::kind`] is
+    /// [`ErrorKind::BadInput`]: exit code 2, Python `ValueError`).
     pub fn is_bad_input(&self) -> bool {
-        match self {
-            Self::InvalidParameter { .. } | Self::Toml(_) => true,
-            Self::Model(e) => e.is_bad_input(),
-            Self::Mpc(e) => e.is_bad_input(),
-            Self::Metrics(e) => e.is_bad_input(),
-            Self::Recorder(_) => false,
-        }
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
     }
 }
 

@@ -58,6 +58,7 @@ pub use fit::{fit, FitParam, FitReport, FitSettings, RecordedTrial};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
+pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
     PlantKind, PlantSpec, Scenario, Timing, DEFAULT_ACTIVATION_TAU_S, DEFAULT_NOISE,

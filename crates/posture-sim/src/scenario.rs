@@ -440,12 +440,8 @@ fn deserialize_state<'de, D: serde::Deserializer<'de>>(
     de.deserialize_seq(Four)
 }
 
-fn invalid(name: &str, value: impl ToString, valid: &str) -> SimError {
-    SimError::InvalidParameter {
-        name: name.into(),
-        value: posture_model::compact(value.to_string()),
-        valid: valid.into(),
-    }
+fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> SimError {
+    SimError::invalid(name, value, valid)
 }
 
 fn check_range(name: &str, v: f64, ok: bool, valid: &str) -> Result<()> {

@@ -108,10 +108,8 @@ fn canonical(name: &str, value: &str, valid: &[&'static str]) -> Result<&'static
         .iter()
         .find(|v| v.eq_ignore_ascii_case(value.trim()))
         .copied()
-        .ok_or_else(|| ForcePlateError::InvalidOption {
-            name: name.into(),
-            value: value.into(),
-            valid: format!("one of {}", valid.join(", ")),
+        .ok_or_else(|| {
+            ForcePlateError::invalid(name, value, format!("one of {}", valid.join(", ")))
         })
 }
 

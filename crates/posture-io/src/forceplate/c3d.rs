@@ -151,11 +151,11 @@ fn c3d_err(path: &Path, field: &str, message: impl Into<String>) -> ForcePlateEr
 /// [`ForcePlateError::Record`] for fewer than 3 samples.
 pub fn parse_c3d(bytes: &[u8], source: &Path, plate: usize) -> Result<CopRecording> {
     if plate == 0 {
-        return Err(ForcePlateError::InvalidOption {
-            name: "plate".into(),
-            value: "0".into(),
-            valid: "a force platform number, 1-based".into(),
-        });
+        return Err(ForcePlateError::invalid(
+            "plate",
+            "0",
+            "a force platform number, 1-based",
+        ));
     }
     let err = |field: &str, message: String| c3d_err(source, field, message);
     let sections = sections(bytes, source)?;

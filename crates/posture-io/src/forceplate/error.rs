@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong reading a force-plate file: always bad input (an unreadable
@@ -58,15 +59,8 @@ pub enum ForcePlateError {
         message: String,
     },
     /// A reader option is out of range.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidOption {
-        /// Option name.
-        name: String,
-        /// Offending value.
-        value: String,
-        /// What is valid.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidOption(#[from] InvalidParameter),
     /// The BDS recordings are not in the folder where they were looked for (it holds no
     /// `BDSinfoCOP-subset.tsv`): the bundled data of [`crate::data`] on a machine without the
     /// checkout the program was built from, or an environment variable naming the wrong folder.
@@ -92,11 +86,42 @@ pub enum ForcePlateError {
     },
 }
 
+impl Classify for ForcePlateError {
+    /// Always [`ErrorKind::BadInput`] for these readers: an unreadable file to read is bad
+    /// input too (ARCHITECTURE.md §7).
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Io { .. }
+            | Self::Header { .. }
+            | Self::Field { .. }
+            | Self::Record { .. }
+            | Self::C3d { .. }
+            | Self::InvalidOption(_)
+            | Self::MissingData { .. } => ErrorKind::BadInput,
+            Self::Metrics { source, .. } => source.kind(),
+        }
+    }
+}
+
 impl ForcePlateError {
-    /// `true` when the error was caused by the caller's input (always, for these readers: an
-    /// unreadable file is bad input too, ARCHITECTURE.md §7).
+    /// `true` when the error was caused by the caller's input (always, for these readers).
     pub fn is_bad_input(&self) -> bool {
-        true
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
+    }
+
+    /// [`ForcePlateError::InvalidOption`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly).
+    pub(crate) fn invalid(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        valid: impl Into<String>,
+    ) -> Self {
+        Self::InvalidOption(InvalidParameter::new(name, value, valid))
     }
 }
 

@@ -58,11 +58,11 @@ impl CopRecording {
     ) -> Result<Self> {
         let source = source.into();
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
-            return Err(ForcePlateError::InvalidOption {
-                name: "rate".into(),
-                value: rate_hz.to_string(),
-                valid: "a finite sampling rate > 0 Hz".into(),
-            });
+            return Err(ForcePlateError::invalid(
+                "rate",
+                rate_hz,
+                "a finite sampling rate > 0 Hz",
+            ));
         }
         let record = |message: String| ForcePlateError::Record {
             path: source.clone(),

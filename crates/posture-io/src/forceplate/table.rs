@@ -180,11 +180,11 @@ pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<
             origin_offset_m,
         } => {
             if let Some(v) = origin_offset_m.iter().find(|v| !v.is_finite()) {
-                return Err(ForcePlateError::InvalidOption {
-                    name: "origin_offset".into(),
-                    value: v.to_string(),
-                    valid: "finite offsets in m".into(),
-                });
+                return Err(ForcePlateError::invalid(
+                    "origin_offset",
+                    v,
+                    "finite offsets in m",
+                ));
             }
             forces
                 .iter()
@@ -196,11 +196,11 @@ pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<
     let time_col = match &options.rate {
         RateSource::Fixed(r) => {
             if !(r.is_finite() && *r > 0.0) {
-                return Err(ForcePlateError::InvalidOption {
-                    name: "rate".into(),
-                    value: r.to_string(),
-                    valid: "a finite sampling rate > 0 Hz".into(),
-                });
+                return Err(ForcePlateError::invalid(
+                    "rate",
+                    r,
+                    "a finite sampling rate > 0 Hz",
+                ));
             }
             None
         }

@@ -27,11 +27,7 @@ pub const MAX_HORIZON_STEPS: usize = 10_000;
 pub const MAX_COP_POWER: u32 = 32;
 
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> MpcError {
-    MpcError::InvalidParameter {
-        name: name.into(),
-        value: posture_model::compact(value.to_string()),
-        valid: valid.into(),
-    }
+    MpcError::invalid(name, value, valid)
 }
 
 /// Number of decisions `N = horizon / dt` (both in seconds, or both dimensionless), by

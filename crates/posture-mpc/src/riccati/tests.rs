@@ -55,7 +55,7 @@ fn scalar<S>(
 /// The parameter an [`MpcError::InvalidParameter`] names (`None` for any other error).
 fn invalid_name(e: &MpcError) -> Option<&str> {
     match e {
-        MpcError::InvalidParameter { name, .. } => Some(name),
+        MpcError::InvalidParameter(crate::InvalidParameter { name, .. }) => Some(name),
         _ => None,
     }
 }
@@ -330,7 +330,13 @@ fn bad_input_gives_named_errors() {
     let e = bad_settings(&set.with_tol(-1.0));
     assert_eq!(invalid_name(&e), Some("riccati tol"), "{e}");
     let e = bad_settings(&set.with_max_iter(0));
-    assert!(matches!(e, MpcError::InvalidParameter { .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            MpcError::InvalidParameter(crate::InvalidParameter { .. })
+        ),
+        "{e}"
+    );
 }
 
 #[test]

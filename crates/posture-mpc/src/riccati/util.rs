@@ -6,11 +6,7 @@ use super::SYMMETRY_TOL;
 use crate::error::{MpcError, Result};
 
 pub(super) fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> MpcError {
-    MpcError::InvalidParameter {
-        name: name.to_string(),
-        value: posture_model::compact(value.to_string()),
-        valid: valid.to_string(),
-    }
+    MpcError::invalid(name, value, valid)
 }
 
 /// A `DimensionMismatch` naming `what` unless `m` is `rows × cols`.

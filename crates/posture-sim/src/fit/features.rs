@@ -301,11 +301,13 @@ pub fn recorded_features(
         .iter()
         .map(|t| {
             sway_features(&t.ap_m, t.rate_hz, lowpass_hz).map_err(|e| match e {
-                SimError::InvalidParameter { name, value, valid } => SimError::InvalidParameter {
-                    name: format!("{name} of {}", t.name),
-                    value,
-                    valid,
-                },
+                SimError::InvalidParameter(crate::InvalidParameter { name, value, valid }) => {
+                    SimError::InvalidParameter(crate::InvalidParameter {
+                        name: format!("{name} of {}", t.name),
+                        value,
+                        valid,
+                    })
+                }
                 e => e,
             })
         })
