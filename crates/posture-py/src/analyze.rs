@@ -18,9 +18,7 @@ use crate::errors::invalid;
 const MAX_PLATE: i64 = i16::MAX as i64;
 
 fn io_err(e: ForcePlateError) -> PyErr {
-    // Every force-plate error is bad input (ForcePlateError::is_bad_input).
-    debug_assert!(e.is_bad_input());
-    pyo3::exceptions::PyValueError::new_err(e.to_string())
+    crate::errors::forceplate_err(e)
 }
 
 /// Posturography of one force-plate recording.

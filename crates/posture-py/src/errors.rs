@@ -1,19 +1,25 @@
-//! Mapping of the library errors to Python exceptions.
+//! The errors of the binding: every library error becomes a Python exception by its
+//! [`ErrorKind`], through one table ([`exception`]).
 //!
-//! - Bad input (`InvalidParameter`, `DelayNotMultiple`, `UnknownPreset`, `Toml`,
-//!   `DimensionMismatch`): `ValueError`, with the library's message (it names the parameter,
-//!   its value and what is valid).
-//! - Solver trouble (`NotStabilizable`, `NotDetectable`, `NoConvergence`, `NonFinite`,
-//!   `Singular`, `SolverFailure`): `posture.SolverError`, a subclass of `RuntimeError`.
-//! - File errors of `posture-io`: `ValueError` for bad input (unreadable or foreign MCAP
-//!   file, unusable output path), `OSError` for failures (write error, full disk).
+//! | kind                       | exception                                      |
+//! |----------------------------|------------------------------------------------|
+//! | [`ErrorKind::BadInput`]    | `ValueError` (the message names the parameter, its value and what is valid) |
+//! | [`ErrorKind::Numerical`]   | `posture.SolverError`, a subclass of `RuntimeError` |
+//! | [`ErrorKind::Io`]          | `OSError` (only a real failure of the operating system: a write error, a full disk) |
+//! | [`ErrorKind::Interrupted`] | `KeyboardInterrupt`                            |
+//!
+//! [`Error`] converts from every library error (`From<ModelError>`, `From<MpcError>`, ...)
+//! and from `PyErr`, and into `PyErr` (pyo3 accepts `Result<T, E>` with `E: Into<PyErr>`);
+//! the `*_err` functions are that conversion for the `map_err` call sites.
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
+use posture_io::forceplate::ForcePlateError;
 use posture_io::IoError;
 use posture_metrics::MetricsError;
 use posture_model::ModelError;
 use posture_mpc::MpcError;
 use posture_sim::SimError;
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::PyErr;
 
 pyo3::create_exception!(
@@ -25,52 +31,103 @@ pyo3::create_exception!(
      matrix, or both the NQR's Newton method and its Clarabel fallback failing."
 );
 
-/// The one classification of the libraries (`is_bad_input`) to an exception type.
-fn classified(bad_input: bool, message: String) -> PyErr {
-    if bad_input {
-        PyValueError::new_err(message)
-    } else {
-        SolverError::new_err(message)
+/// The one table of the binding: the Python exception of an error of `kind`.
+pub fn exception(kind: ErrorKind, message: String) -> PyErr {
+    match kind {
+        ErrorKind::BadInput => PyValueError::new_err(message),
+        ErrorKind::Numerical => SolverError::new_err(message),
+        ErrorKind::Io => PyOSError::new_err(message),
+        ErrorKind::Interrupted => PyKeyboardInterrupt::new_err(message),
     }
 }
 
-/// `ModelError` to a Python exception.
+/// An error of the binding: a library error (its kind and message) or a Python exception
+/// already raised (by an argument's conversion, a callback, a signal handler).
+#[derive(Debug)]
+pub enum Error {
+    /// An error of the libraries, raised as [`exception`] of its kind.
+    Library {
+        /// Its classification.
+        kind: ErrorKind,
+        /// Its message, as the library writes it.
+        message: String,
+    },
+    /// A Python exception, raised as is.
+    Python(PyErr),
+}
+
+impl From<PyErr> for Error {
+    fn from(e: PyErr) -> Self {
+        Self::Python(e)
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Library { kind, message } => exception(kind, message),
+            Error::Python(e) => e,
+        }
+    }
+}
+
+/// `From` each classified library error: its kind and its message.
+macro_rules! from_classified {
+    ($($t:ty),* $(,)?) => {
+        $(impl From<$t> for Error {
+            fn from(e: $t) -> Self {
+                Self::Library { kind: Classify::kind(&e), message: e.to_string() }
+            }
+        })*
+    };
+}
+
+from_classified!(
+    InvalidParameter,
+    ModelError,
+    MpcError,
+    MetricsError,
+    SimError,
+    IoError,
+    ForcePlateError,
+);
+
+/// `ModelError` to its Python exception (by [`exception`]).
 pub fn model_err(e: ModelError) -> PyErr {
-    classified(e.is_bad_input(), e.to_string())
+    Error::from(e).into()
 }
 
-/// `MpcError` to a Python exception.
+/// `MpcError` to its Python exception (by [`exception`]).
 pub fn mpc_err(e: MpcError) -> PyErr {
-    classified(e.is_bad_input(), e.to_string())
+    Error::from(e).into()
 }
 
-/// `MetricsError` to a Python exception.
+/// `MetricsError` to its Python exception (by [`exception`]).
 pub fn metrics_err(e: MetricsError) -> PyErr {
-    classified(e.is_bad_input(), e.to_string())
+    Error::from(e).into()
 }
 
-/// `SimError` to a Python exception; a recorder that failed (an output file that cannot be
-/// written, a full disk) is an `OSError`, not a solver failure.
+/// `SimError` to its Python exception (by [`exception`]); a recorder that failed is an
+/// `OSError`.
 pub fn sim_err(e: SimError) -> PyErr {
-    match e {
-        SimError::Recorder(m) => PyOSError::new_err(m),
-        e => classified(e.is_bad_input(), e.to_string()),
-    }
+    Error::from(e).into()
 }
 
-/// `IoError` to a Python exception: `ValueError` for bad input (a file that is not one of
-/// ours, an unusable output path), `OSError` for failures (a write error, a full disk).
+/// `IoError` to its Python exception (by [`exception`]): `ValueError` for bad input,
+/// `OSError` only for a failure of the operating system.
 pub fn io_err(e: IoError) -> PyErr {
-    if e.is_bad_input() {
-        PyValueError::new_err(e.to_string())
-    } else {
-        PyOSError::new_err(e.to_string())
-    }
+    Error::from(e).into()
 }
 
-/// A `ValueError` in the libraries' format: `invalid NAME = VALUE: VALID`.
+/// `ForcePlateError` to its Python exception (by [`exception`]; always bad input).
+pub fn forceplate_err(e: ForcePlateError) -> PyErr {
+    Error::from(e).into()
+}
+
+/// A `ValueError` in the libraries' format, `invalid NAME = VALUE: VALID`, by the libraries'
+/// one constructor ([`InvalidParameter::new`]: huge or tiny numbers in e-notation).
 pub fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> PyErr {
-    PyValueError::new_err(format!("invalid {name} = {value}: {valid}"))
+    Error::from(InvalidParameter::new(name, value, valid)).into()
 }
 
 /// A serialization failure (cannot happen for the library's types).

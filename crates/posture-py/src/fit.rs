@@ -18,7 +18,7 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
     if let Ok(path) = item.extract::<PathBuf>() {
         return posture_io::forceplate::read_bds(&path)
             .map(posture_io::forceplate::CopRecording::into_recorded_trial)
-            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()));
+            .map_err(crate::errors::forceplate_err);
     }
     let Ok((ap, rate)) = item.extract::<(PyArrayLike1<'_, f64, AllowTypeChange>, f64)>() else {
         return Err(invalid(

@@ -142,7 +142,7 @@ pub fn reproduce<'py>(
     let subjects = match uses_recordings.then_some(dir) {
         Some(dir) if dir.exists() => {
             posture_io::forceplate::load_bds_subjects(&dir, "Open", "Firm")
-                .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?
+                .map_err(crate::errors::forceplate_err)?
         }
         Some(dir) => {
             let looked = posture_io::data::where_looked(&dir, origin.as_deref());
@@ -171,8 +171,9 @@ pub fn reproduce<'py>(
     if report.interrupted {
         // The stop flag is set only when a signal handler raised; that exception was returned
         // above. A report stopped otherwise is not written either.
-        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
-            "the study was interrupted; nothing was written",
+        return Err(crate::errors::exception(
+            posture_core::ErrorKind::Interrupted,
+            "the study was interrupted; nothing was written".into(),
         ));
     }
     if let Some(why) = no_recordings {

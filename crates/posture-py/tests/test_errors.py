@@ -1,0 +1,87 @@
+"""One error model (issue 27): every error kind of the libraries raises its one exception type,
+one real call per kind. Bad input -> ValueError, a numerical failure -> posture.SolverError (a
+RuntimeError), a failure of the operating system -> OSError (only that), Ctrl-C ->
+KeyboardInterrupt."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import posture
+
+# How long the child may take to start its long call and to stop after SIGINT, s.
+CASE_TIMEOUT_S = 120.0
+
+
+def test_bad_input_is_value_error_with_the_compact_value():
+    with pytest.raises(ValueError, match=r"invalid q = 3e38") as info:
+        posture.simulate(q=3e38)
+    assert not isinstance(info.value, (OSError, RuntimeError))
+
+
+def test_an_unreadable_file_to_read_is_bad_input_not_os_error(tmp_path):
+    # A file to read that does not exist is the caller's input (ARCHITECTURE.md section 7).
+    with pytest.raises(ValueError) as info:
+        posture.read_mcap(tmp_path / "missing.mcap")
+    assert not isinstance(info.value, OSError)
+    with pytest.raises(ValueError) as info:
+        posture.analyze(str(tmp_path / "missing.txt"), format="bds")
+    assert not isinstance(info.value, OSError)
+
+
+def test_a_numerical_failure_is_solver_error():
+    # With this activation time constant the LQG's extended plant has no stabilizing Riccati
+    # solution (as test_sweep's failing scenario).
+    with pytest.raises(posture.SolverError) as info:
+        posture.simulate(duration=1.0, controller="lqg", activation_tau=1e-6)
+    assert isinstance(info.value, RuntimeError)
+    assert not isinstance(info.value, (ValueError, OSError))
+
+
+@pytest.mark.skipif(
+    os.name != "posix" or os.geteuid() == 0, reason="a read-only directory (root may write it)"
+)
+def test_a_failed_write_is_os_error(tmp_path):
+    # The operating system refuses to create the file (a device such as /dev/full is refused
+    # before writing, as bad input: test_hostile).
+    r = posture.simulate(duration=0.1)
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        with pytest.raises(OSError) as info:
+            posture.write_mcap(r, ro / "run.mcap")
+    finally:
+        ro.chmod(0o700)
+    assert not isinstance(info.value, ValueError)
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
+def test_ctrl_c_is_keyboard_interrupt():
+    code = """
+import posture
+print("READY", flush=True)
+try:
+    posture.simulate(duration=3600.0, controller="nqr")
+except KeyboardInterrupt as e:
+    print("CAUGHT", type(e).__name__, flush=True)
+"""
+    p = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        line = p.stdout.readline()
+        assert line.strip() == "READY", line + p.stderr.read()
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=CASE_TIMEOUT_S)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    assert "CAUGHT KeyboardInterrupt" in out, out + err
+    assert p.returncode == 0, out + err
