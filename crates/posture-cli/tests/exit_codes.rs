@@ -16,7 +16,7 @@ fn bad_input_exits_2_with_the_compact_value() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{e}");
     // The value is printed as given, never as 39 digits.
-    assert!(e.contains("invalid q = 3e38"), "{e}");
+    assert!(e.contains("q = 3e38:"), "{e}");
 }
 
 #[test]
