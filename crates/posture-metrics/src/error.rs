@@ -107,3 +107,29 @@ pub(crate) fn whole_steps(span: f64, step: f64) -> f64 {
         r.floor()
     }
 }
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`MetricsError`] fails to compile here until it is classified.
+    fn expected(e: &MetricsError) -> ErrorKind {
+        match e {
+            MetricsError::InvalidParameter(_) => ErrorKind::BadInput,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [invalid("dt", 3e38, "x")];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

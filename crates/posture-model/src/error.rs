@@ -81,3 +81,48 @@ impl ModelError {
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, ModelError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`ModelError`] fails to compile here until it is classified.
+    fn expected(e: &ModelError) -> ErrorKind {
+        match e {
+            ModelError::InvalidParameter(_)
+            | ModelError::DelayNotMultiple { .. }
+            | ModelError::UnknownPreset { .. }
+            | ModelError::Toml(_) => ErrorKind::BadInput,
+            ModelError::Singular(_) => ErrorKind::Numerical,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [
+            ModelError::invalid("dt", 0, "x"),
+            ModelError::DelayNotMultiple {
+                name: "motor_delay".into(),
+                value_s: 0.013,
+                dt_s: 0.01,
+                below_s: 0.01,
+                above_s: 0.02,
+            },
+            ModelError::UnknownPreset {
+                name: "x".into(),
+                valid: "li2012".into(),
+            },
+            ModelError::Toml("x".into()),
+            ModelError::Singular("x".into()),
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

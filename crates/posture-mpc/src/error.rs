@@ -96,3 +96,56 @@ impl MpcError {
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, MpcError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`MpcError`] fails to compile here until it is classified.
+    fn expected(e: &MpcError) -> ErrorKind {
+        match e {
+            MpcError::InvalidParameter(_) | MpcError::DimensionMismatch { .. } => {
+                ErrorKind::BadInput
+            }
+            MpcError::NotStabilizable(_)
+            | MpcError::NotDetectable(_)
+            | MpcError::NoConvergence { .. }
+            | MpcError::NonFinite(_)
+            | MpcError::Singular(_)
+            | MpcError::SolverFailure(_)
+            | MpcError::Model(_) => ErrorKind::Numerical,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [
+            MpcError::invalid("q", 1, "x"),
+            MpcError::DimensionMismatch {
+                what: "a".into(),
+                expected: "1".into(),
+                got: "2".into(),
+            },
+            MpcError::NotStabilizable("x".into()),
+            MpcError::NotDetectable("x".into()),
+            MpcError::NoConvergence {
+                method: "x".into(),
+                iterations: 1,
+                residual: 1.0,
+            },
+            MpcError::NonFinite("x".into()),
+            MpcError::Singular("x".into()),
+            MpcError::SolverFailure("x".into()),
+            MpcError::Model(posture_model::ModelError::Singular("x".into())),
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}
