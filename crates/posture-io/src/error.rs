@@ -145,3 +145,48 @@ impl From<mcap::McapError> for IoError {
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, IoError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`IoError`] fails to compile here until it is classified.
+    fn expected(e: &IoError) -> ErrorKind {
+        match e {
+            IoError::InvalidFile { .. } | IoError::InvalidOutput { .. } | IoError::EmptyRun(_) => {
+                ErrorKind::BadInput
+            }
+            IoError::Write { .. } | IoError::Mcap(_) => ErrorKind::Io,
+            IoError::NonFinite { .. } | IoError::Figure(_) => ErrorKind::Numerical,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [
+            IoError::InvalidFile {
+                name: "path".into(),
+                path: "x".into(),
+                reason: "x".into(),
+            },
+            IoError::output("--out", "x", "x"),
+            IoError::EmptyRun("plot"),
+            IoError::write("create", "x", std::io::Error::from_raw_os_error(28)),
+            IoError::Mcap("x".into()),
+            IoError::NonFinite {
+                value: f64::NAN,
+                t_s: 0.0,
+            },
+            IoError::Figure("x".into()),
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

@@ -68,3 +68,43 @@ impl SimError {
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, SimError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`SimError`] fails to compile here until it is classified.
+    fn expected(e: &SimError) -> ErrorKind {
+        match e {
+            SimError::InvalidParameter(_)
+            | SimError::Toml(_)
+            | SimError::Model(_)
+            | SimError::Metrics(_) => ErrorKind::BadInput,
+            SimError::Mpc(_) => ErrorKind::Numerical,
+            SimError::Recorder(_) => ErrorKind::Io,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [
+            SimError::invalid("noise", 1, "x"),
+            SimError::Toml("x".into()),
+            SimError::Model(posture_model::ModelError::Toml("x".into())),
+            SimError::Mpc(posture_mpc::MpcError::NotDetectable("x".into())),
+            SimError::Metrics(posture_metrics::MetricsError::InvalidParameter(
+                InvalidParameter::new("dt", 0, "x"),
+            )),
+            SimError::Recorder("x".into()),
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

@@ -127,3 +127,74 @@ impl ForcePlateError {
 
 /// Result alias of the force-plate readers.
 pub type Result<T> = std::result::Result<T, ForcePlateError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`ForcePlateError`] fails to compile here until it is classified.
+    fn expected(e: &ForcePlateError) -> ErrorKind {
+        match e {
+            ForcePlateError::Io { .. }
+            | ForcePlateError::Header { .. }
+            | ForcePlateError::Field { .. }
+            | ForcePlateError::Record { .. }
+            | ForcePlateError::C3d { .. }
+            | ForcePlateError::InvalidOption(_)
+            | ForcePlateError::MissingData { .. }
+            | ForcePlateError::Metrics { .. } => ErrorKind::BadInput,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let p = || std::path::PathBuf::from("x");
+        let every = [
+            ForcePlateError::Io {
+                path: p(),
+                source: std::io::Error::from_raw_os_error(2),
+            },
+            ForcePlateError::Header {
+                path: p(),
+                line: 1,
+                message: "x".into(),
+            },
+            ForcePlateError::Field {
+                path: p(),
+                line: 1,
+                field: "x".into(),
+                message: "x".into(),
+            },
+            ForcePlateError::Record {
+                path: p(),
+                message: "x".into(),
+            },
+            ForcePlateError::C3d {
+                path: p(),
+                field: "x".into(),
+                message: "x".into(),
+            },
+            ForcePlateError::invalid("rate", 0, "x"),
+            ForcePlateError::MissingData {
+                dir: p(),
+                origin: "x".into(),
+                hint: "x".into(),
+            },
+            ForcePlateError::Metrics {
+                path: p(),
+                source: posture_metrics::MetricsError::InvalidParameter(InvalidParameter::new(
+                    "dt", 0, "x",
+                )),
+            },
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}
