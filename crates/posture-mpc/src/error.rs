@@ -4,21 +4,15 @@
 //! breakdown). Solver *outcomes* (converged, hit the iteration cap, fell back to Clarabel) are
 //! status values returned next to a result, never errors.
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong in `posture-mpc`.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MpcError {
     /// A user-supplied parameter is outside its valid range.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidParameter {
-        /// Parameter name as the user knows it (for example `q`, `r1`, `horizon`).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// The valid range or set, in words.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] InvalidParameter),
     /// Matrix dimensions that do not fit together.
     #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
     DimensionMismatch {
@@ -59,18 +53,99 @@ pub enum MpcError {
     Model(#[from] posture_model::ModelError),
 }
 
-impl MpcError {
-    /// `true` when the caller's input caused the error: a parameter out of range, or a bad
-    /// input of the model crate. Dimension mismatches are bad input too (the caller handed
-    /// matrices that do not fit). Everything else is a failure of the computation.
-    pub fn is_bad_input(&self) -> bool {
+impl Classify for MpcError {
+    /// Bad input: a parameter out of range, matrices that do not fit together (the caller
+    /// handed them), or a bad input of the model crate. Everything else is a numerical failure
+    /// of the computation.
+    fn kind(&self) -> ErrorKind {
         match self {
-            Self::InvalidParameter { .. } | Self::DimensionMismatch { .. } => true,
-            Self::Model(e) => e.is_bad_input(),
-            _ => false,
+            Self::InvalidParameter(_) | Self::DimensionMismatch { .. } => ErrorKind::BadInput,
+            Self::NotStabilizable(_)
+            | Self::NotDetectable(_)
+            | Self::NoConvergence { .. }
+            | Self::NonFinite(_)
+            | Self::Singular(_)
+            | Self::SolverFailure(_) => ErrorKind::Numerical,
+            Self::Model(e) => e.kind(),
         }
+    }
+}
+
+impl MpcError {
+    /// `true` when the caller's input caused the error ([`Classify::kind`] is
+    /// [`ErrorKind::BadInput`]).
+    pub fn is_bad_input(&self) -> bool {
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
+    }
+
+    /// [`MpcError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly): the one constructor behind the crate's `invalid(...)` helpers.
+    pub fn invalid(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        valid: impl Into<String>,
+    ) -> Self {
+        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
     }
 }
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, MpcError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`MpcError`] fails to compile here until it is classified.
+    fn expected(e: &MpcError) -> ErrorKind {
+        match e {
+            MpcError::InvalidParameter(_) | MpcError::DimensionMismatch { .. } => {
+                ErrorKind::BadInput
+            }
+            MpcError::NotStabilizable(_)
+            | MpcError::NotDetectable(_)
+            | MpcError::NoConvergence { .. }
+            | MpcError::NonFinite(_)
+            | MpcError::Singular(_)
+            | MpcError::SolverFailure(_)
+            | MpcError::Model(_) => ErrorKind::Numerical,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [
+            MpcError::invalid("q", 1, "x"),
+            MpcError::DimensionMismatch {
+                what: "a".into(),
+                expected: "1".into(),
+                got: "2".into(),
+            },
+            MpcError::NotStabilizable("x".into()),
+            MpcError::NotDetectable("x".into()),
+            MpcError::NoConvergence {
+                method: "x".into(),
+                iterations: 1,
+                residual: 1.0,
+            },
+            MpcError::NonFinite("x".into()),
+            MpcError::Singular("x".into()),
+            MpcError::SolverFailure("x".into()),
+            MpcError::Model(posture_model::ModelError::Singular("x".into())),
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

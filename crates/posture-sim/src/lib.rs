@@ -61,6 +61,7 @@ pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
+pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
     PlantKind, PlantSpec, Scenario, Timing, DEFAULT_ACTIVATION_TAU_S, DEFAULT_NOISE,

@@ -1,25 +1,19 @@
 //! The error type of `posture-study`.
 //!
-//! Every variant knows whether it was caused by the caller's input
-//! ([`StudyError::is_bad_input`]); the CLI's exit code and Python's exception type are both
-//! taken from that one classification. Errors of the simulation (`posture-sim`), of the model
-//! and of the metrics are wrapped unchanged, with their own message and classification.
+//! Every variant has a [`posture_core::ErrorKind`] ([`Classify::kind`]); the CLI's exit code
+//! and Python's exception type are both taken from that one classification. Errors of the
+//! simulation (`posture-sim`), of the model and of the metrics are wrapped unchanged, with
+//! their own message and kind.
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong while fitting a scenario or running the reproduction study.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum StudyError {
     /// A setting of a fit or of the study, or a recording, is outside its valid range.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidParameter {
-        /// Parameter name as the user knows it (for example `budget`, `recordings`).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// The valid range or set, in words.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] InvalidParameter),
     /// An error of a scenario or of a simulated run.
     #[error(transparent)]
     Sim(#[from] posture_sim::SimError),
@@ -31,32 +25,75 @@ pub enum StudyError {
     Metrics(#[from] posture_metrics::MetricsError),
 }
 
-impl StudyError {
-    /// Shorthand for [`StudyError::InvalidParameter`].
-    pub fn invalid(
-        name: impl Into<String>,
-        value: impl ToString,
-        valid: impl Into<String>,
-    ) -> Self {
-        Self::InvalidParameter {
-            name: name.into(),
-            value: posture_model::compact(value.to_string()),
-            valid: valid.into(),
+impl Classify for StudyError {
+    /// Bad input for the study's own parameters; the kind of the wrapped error otherwise.
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::InvalidParameter(_) => ErrorKind::BadInput,
+            Self::Sim(e) => e.kind(),
+            Self::Model(e) => e.kind(),
+            Self::Metrics(e) => e.kind(),
         }
     }
+}
 
-    /// `true` when the caller's input caused the error (exit code 2, Python `ValueError`);
-    /// `false` for a failure of a computation or of an output (exit code 1, Python
-    /// `SolverError` or `OSError`).
+impl StudyError {
+    /// [`StudyError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly).
+    pub fn invalid(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        valid: impl Into<String>,
+    ) -> Self {
+        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
+    }
+
+    /// `true` when the caller's input caused the error ([`Classify::kind`] is
+    /// [`ErrorKind::BadInput`]: exit code 2, Python `ValueError`).
     pub fn is_bad_input(&self) -> bool {
-        match self {
-            Self::InvalidParameter { .. } => true,
-            Self::Sim(e) => e.is_bad_input(),
-            Self::Model(e) => e.is_bad_input(),
-            Self::Metrics(e) => e.is_bad_input(),
-        }
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
     }
 }
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, StudyError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`StudyError`] fails to compile here until it is classified.
+    fn expected(e: &StudyError) -> ErrorKind {
+        match e {
+            StudyError::InvalidParameter(_) | StudyError::Model(_) | StudyError::Metrics(_) => {
+                ErrorKind::BadInput
+            }
+            StudyError::Sim(_) => ErrorKind::Io,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let every = [
+            StudyError::invalid("budget", 0, "x"),
+            StudyError::Sim(posture_sim::SimError::Recorder("x".into())),
+            StudyError::Model(posture_model::ModelError::Toml("x".into())),
+            StudyError::Metrics(posture_metrics::MetricsError::InvalidParameter(
+                InvalidParameter::new("dt", 0, "x"),
+            )),
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use posture_core::{Classify, ErrorKind, InvalidParameter};
 use thiserror::Error;
 
 /// Everything that can go wrong reading a force-plate file: always bad input (an unreadable
@@ -58,15 +59,8 @@ pub enum ForcePlateError {
         message: String,
     },
     /// A reader option is out of range.
-    #[error("invalid {name} = {value}: {valid}")]
-    InvalidOption {
-        /// Option name.
-        name: String,
-        /// Offending value.
-        value: String,
-        /// What is valid.
-        valid: String,
-    },
+    #[error(transparent)]
+    InvalidOption(#[from] InvalidParameter),
     /// The BDS recordings are not in the folder where they were looked for (it holds no
     /// `BDSinfoCOP-subset.tsv`): the bundled data of [`crate::data`] on a machine without the
     /// checkout the program was built from, or an environment variable naming the wrong folder.
@@ -92,13 +86,115 @@ pub enum ForcePlateError {
     },
 }
 
+impl Classify for ForcePlateError {
+    /// Always [`ErrorKind::BadInput`] for these readers: an unreadable file to read is bad
+    /// input too (ARCHITECTURE.md §7).
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Io { .. }
+            | Self::Header { .. }
+            | Self::Field { .. }
+            | Self::Record { .. }
+            | Self::C3d { .. }
+            | Self::InvalidOption(_)
+            | Self::MissingData { .. } => ErrorKind::BadInput,
+            Self::Metrics { source, .. } => source.kind(),
+        }
+    }
+}
+
 impl ForcePlateError {
-    /// `true` when the error was caused by the caller's input (always, for these readers: an
-    /// unreadable file is bad input too, ARCHITECTURE.md §7).
+    /// `true` when the error was caused by the caller's input (always, for these readers).
     pub fn is_bad_input(&self) -> bool {
-        true
+        Classify::is_bad_input(self)
+    }
+
+    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
+    pub fn kind(&self) -> ErrorKind {
+        Classify::kind(self)
+    }
+
+    /// [`ForcePlateError::InvalidOption`] by [`InvalidParameter::new`] (the value formatted
+    /// compactly).
+    pub(crate) fn invalid(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        valid: impl Into<String>,
+    ) -> Self {
+        Self::InvalidOption(InvalidParameter::new(name, value, valid))
     }
 }
 
 /// Result alias of the force-plate readers.
 pub type Result<T> = std::result::Result<T, ForcePlateError>;
+
+#[cfg(test)]
+mod kind_tests {
+    use super::*;
+
+    /// The kind each variant must have, by a match without a wildcard: a new variant of
+    /// [`ForcePlateError`] fails to compile here until it is classified.
+    fn expected(e: &ForcePlateError) -> ErrorKind {
+        match e {
+            ForcePlateError::Io { .. }
+            | ForcePlateError::Header { .. }
+            | ForcePlateError::Field { .. }
+            | ForcePlateError::Record { .. }
+            | ForcePlateError::C3d { .. }
+            | ForcePlateError::InvalidOption(_)
+            | ForcePlateError::MissingData { .. }
+            | ForcePlateError::Metrics { .. } => ErrorKind::BadInput,
+        }
+    }
+
+    #[test]
+    fn every_variant_has_its_kind() {
+        let p = || std::path::PathBuf::from("x");
+        let every = [
+            ForcePlateError::Io {
+                path: p(),
+                source: std::io::Error::from_raw_os_error(2),
+            },
+            ForcePlateError::Header {
+                path: p(),
+                line: 1,
+                message: "x".into(),
+            },
+            ForcePlateError::Field {
+                path: p(),
+                line: 1,
+                field: "x".into(),
+                message: "x".into(),
+            },
+            ForcePlateError::Record {
+                path: p(),
+                message: "x".into(),
+            },
+            ForcePlateError::C3d {
+                path: p(),
+                field: "x".into(),
+                message: "x".into(),
+            },
+            ForcePlateError::invalid("rate", 0, "x"),
+            ForcePlateError::MissingData {
+                dir: p(),
+                origin: "x".into(),
+                hint: "x".into(),
+            },
+            ForcePlateError::Metrics {
+                path: p(),
+                source: posture_metrics::MetricsError::InvalidParameter(InvalidParameter::new(
+                    "dt", 0, "x",
+                )),
+            },
+        ];
+        for e in &every {
+            assert_eq!(e.kind(), expected(e), "{e}");
+            assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");
+        }
+        // One sample per variant.
+        let mut seen: Vec<_> = every.iter().map(std::mem::discriminant).collect();
+        seen.dedup();
+        assert_eq!(seen.len(), every.len());
+    }
+}

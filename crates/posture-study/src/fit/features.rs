@@ -301,13 +301,15 @@ pub fn recorded_features(
         .iter()
         .map(|t| {
             sway_features(&t.ap_m, t.rate_hz, lowpass_hz).map_err(|e| match e {
-                StudyError::InvalidParameter { name, value, valid } => {
-                    StudyError::InvalidParameter {
-                        name: format!("{name} of {}", t.name),
-                        value,
-                        valid,
-                    }
-                }
+                StudyError::InvalidParameter(posture_core::InvalidParameter {
+                    name,
+                    value,
+                    valid,
+                }) => StudyError::InvalidParameter(posture_core::InvalidParameter {
+                    name: format!("{name} of {}", t.name),
+                    value,
+                    valid,
+                }),
                 e => e,
             })
         })
