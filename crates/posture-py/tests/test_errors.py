@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import textwrap
 import time
 
 import pytest
@@ -42,22 +43,29 @@ def test_a_numerical_failure_is_solver_error():
     assert not isinstance(info.value, (ValueError, OSError))
 
 
-@pytest.mark.skipif(
-    os.name != "posix" or os.geteuid() == 0, reason="a read-only directory (root may write it)"
-)
+@pytest.mark.skipif(os.name != "posix", reason="RLIMIT_FSIZE")
 def test_a_failed_write_is_os_error(tmp_path):
-    # The operating system refuses to create the file (a device such as /dev/full is refused
-    # before writing, as bad input: test_hostile).
-    r = posture.simulate(duration=0.1)
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        with pytest.raises(OSError) as info:
-            posture.write_mcap(r, ro / "run.mcap")
-    finally:
-        ro.chmod(0o700)
-    assert not isinstance(info.value, ValueError)
+    # The operating system refuses the write: a file-size limit (RLIMIT_FSIZE, with SIGXFSZ
+    # ignored, so that write() fails with EFBIG) that root is held to as well; in a child
+    # process, so that the limit does not reach the test runner. (A device such as /dev/full
+    # is refused before writing, as bad input: test_hostile.)
+    code = textwrap.dedent(
+        f"""
+        import resource, signal, posture
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        r = posture.simulate(duration=5.0)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, resource.RLIM_INFINITY))
+        try:
+            posture.write_mcap(r, {str(tmp_path / "run.mcap")!r})
+        except Exception as e:
+            print(type(e).__name__, isinstance(e, OSError), isinstance(e, ValueError))
+        else:
+            print("no error")
+        """
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.stdout.split() == ["OSError", "True", "False"], p.stdout + p.stderr
+    assert not (tmp_path / "run.mcap").exists()
 
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
