@@ -38,12 +38,22 @@ def test_analyze_reproduces_published_values():
         assert a["cop"]["mean_speed_cm_s"] == pytest.approx(float(row["COPvelo"]), rel=1e-6)
         assert a["cop"]["mean_freq_hz"] == pytest.approx(float(row["COPmfreq"]), rel=1e-6)
         assert set(a["ap"]) == {"rms_mm", "range_mm", "mean_speed_mm_s", "mean_freq_hz"}
+        if row["Trial"] in NO_SDF_CORNER:
+            # The two fixed-region lines meet at a negative lag: no critical point, as the
+            # Rust BDS tests assert for the same trial.
+            assert a["sdf_ap"] is None, row["Trial"]
+            continue
         assert set(a["sdf_ap"]) == {
             "critical_time_s",
             "critical_msd_mm2",
             "d_short_mm2_s",
             "d_long_mm2_s",
         }
+
+
+# Trials of data/bds whose fixed-region SDF fit has no critical point (the lines meet at
+# -0.48 s).
+NO_SDF_CORNER = {"BDS00051"}
 
 
 def test_analyze_arrays_equal_the_file():

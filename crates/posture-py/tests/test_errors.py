@@ -19,7 +19,7 @@ CASE_TIMEOUT_S = 120.0
 
 
 def test_bad_input_is_value_error_with_the_compact_value():
-    with pytest.raises(ValueError, match=r"invalid q = 3e38") as info:
+    with pytest.raises(ValueError, match=r"invalid controller\.q = 3e38") as info:
         posture.simulate(q=3e38)
     assert not isinstance(info.value, (OSError, RuntimeError))
 
