@@ -63,6 +63,55 @@ pub trait Classify {
     }
 }
 
+/// The inherent helpers of a library error enum that implements [`Classify`], written once:
+/// `kind()` and `is_bad_input()` (callable without importing the trait) and, with
+/// `invalid`, the `invalid(name, value, valid)` constructor of its
+/// `InvalidParameter(InvalidParameter)` variant by [`InvalidParameter::new`] (the value
+/// formatted compactly).
+///
+/// ```text
+/// posture_core::error_helpers!(SimError, invalid);
+/// ```
+#[macro_export]
+macro_rules! error_helpers {
+    ($t:ty) => {
+        impl $t {
+            /// `true` when the caller's input caused the error ([`Classify::kind`] is
+            /// [`ErrorKind::BadInput`]: exit code 2, Python `ValueError`).
+            ///
+            /// [`Classify::kind`]: $crate::Classify::kind
+            /// [`ErrorKind::BadInput`]: $crate::ErrorKind::BadInput
+            pub fn is_bad_input(&self) -> bool {
+                $crate::Classify::is_bad_input(self)
+            }
+
+            /// The kind of this error ([`Classify::kind`], callable without importing the
+            /// trait).
+            ///
+            /// [`Classify::kind`]: $crate::Classify::kind
+            pub fn kind(&self) -> $crate::ErrorKind {
+                $crate::Classify::kind(self)
+            }
+        }
+    };
+    ($t:ty, invalid) => {
+        $crate::error_helpers!($t);
+        impl $t {
+            /// The `InvalidParameter` variant by [`InvalidParameter::new`] (the value
+            /// formatted compactly).
+            ///
+            /// [`InvalidParameter::new`]: $crate::InvalidParameter::new
+            pub fn invalid(
+                name: impl Into<String>,
+                value: impl std::fmt::Display,
+                valid: impl Into<String>,
+            ) -> Self {
+                Self::InvalidParameter($crate::InvalidParameter::new(name, value, valid))
+            }
+        }
+    };
+}
+
 /// A parameter that is non-finite, out of range or inconsistent with another: it names the
 /// parameter as the user knows it, the value given and what would have been valid, so that a
 /// front end can print it as is (`invalid trunk.com = 2: a number in (0, 1)`). Always

@@ -84,18 +84,9 @@ impl Classify for IoError {
     }
 }
 
+posture_core::error_helpers!(IoError);
+
 impl IoError {
-    /// `true` when the caller's input caused the error ([`Classify::kind`] is
-    /// [`ErrorKind::BadInput`]: exit code 2, Python `ValueError`).
-    pub fn is_bad_input(&self) -> bool {
-        Classify::is_bad_input(self)
-    }
-
-    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
-    pub fn kind(&self) -> ErrorKind {
-        Classify::kind(self)
-    }
-
     /// The same error with the parameter named `name` (for example `FILE.mcap` in the CLI,
     /// where the library says `path`); errors without a parameter are unchanged.
     pub fn named(self, new: &str) -> Self {

@@ -21,17 +21,7 @@ impl Classify for MetricsError {
     }
 }
 
-impl MetricsError {
-    /// `true` when the error was caused by the caller's input (always, for this crate).
-    pub fn is_bad_input(&self) -> bool {
-        Classify::is_bad_input(self)
-    }
-
-    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
-    pub fn kind(&self) -> ErrorKind {
-        Classify::kind(self)
-    }
-}
+posture_core::error_helpers!(MetricsError);
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, MetricsError>;

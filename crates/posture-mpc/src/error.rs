@@ -71,28 +71,7 @@ impl Classify for MpcError {
     }
 }
 
-impl MpcError {
-    /// `true` when the caller's input caused the error ([`Classify::kind`] is
-    /// [`ErrorKind::BadInput`]).
-    pub fn is_bad_input(&self) -> bool {
-        Classify::is_bad_input(self)
-    }
-
-    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
-    pub fn kind(&self) -> ErrorKind {
-        Classify::kind(self)
-    }
-
-    /// [`MpcError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
-    /// compactly): the one constructor behind the crate's `invalid(...)` helpers.
-    pub fn invalid(
-        name: impl Into<String>,
-        value: impl std::fmt::Display,
-        valid: impl Into<String>,
-    ) -> Self {
-        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
-    }
-}
+posture_core::error_helpers!(MpcError, invalid);
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, MpcError>;

@@ -37,28 +37,7 @@ impl Classify for StudyError {
     }
 }
 
-impl StudyError {
-    /// [`StudyError::InvalidParameter`] by [`InvalidParameter::new`] (the value formatted
-    /// compactly).
-    pub fn invalid(
-        name: impl Into<String>,
-        value: impl std::fmt::Display,
-        valid: impl Into<String>,
-    ) -> Self {
-        Self::InvalidParameter(InvalidParameter::new(name, value, valid))
-    }
-
-    /// `true` when the caller's input caused the error ([`Classify::kind`] is
-    /// [`ErrorKind::BadInput`]: exit code 2, Python `ValueError`).
-    pub fn is_bad_input(&self) -> bool {
-        Classify::is_bad_input(self)
-    }
-
-    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
-    pub fn kind(&self) -> ErrorKind {
-        Classify::kind(self)
-    }
-}
+posture_core::error_helpers!(StudyError, invalid);
 
 /// Result alias of this crate.
 pub type Result<T> = std::result::Result<T, StudyError>;

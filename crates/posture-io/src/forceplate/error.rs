@@ -103,17 +103,9 @@ impl Classify for ForcePlateError {
     }
 }
 
+posture_core::error_helpers!(ForcePlateError);
+
 impl ForcePlateError {
-    /// `true` when the error was caused by the caller's input (always, for these readers).
-    pub fn is_bad_input(&self) -> bool {
-        Classify::is_bad_input(self)
-    }
-
-    /// The kind of this error ([`Classify::kind`], callable without importing the trait).
-    pub fn kind(&self) -> ErrorKind {
-        Classify::kind(self)
-    }
-
     /// [`ForcePlateError::InvalidOption`] by [`InvalidParameter::new`] (the value formatted
     /// compactly).
     pub(crate) fn invalid(
