@@ -92,13 +92,18 @@ fn kind_of(cause: &(dyn std::error::Error + 'static)) -> Option<ErrorKind> {
     None
 }
 
-/// The outcome of `err`: a closed standard output anywhere in its chain is
-/// [`Failure::BrokenPipe`]; otherwise the kind of the outermost classified cause (a context
+/// The outcome of `err`: a closed standard output (or any pipe closed by its reader, `EPIPE`)
+/// anywhere in its chain is [`Failure::BrokenPipe`]; otherwise the kind of the outermost classified cause (a context
 /// added by the CLI keeps the kind of the error it describes).
 pub fn classify(err: &anyhow::Error) -> Failure {
+    // Standard output written as a file (`--csv /dev/stdout | head`) fails with an I/O error
+    // of the library, whose cause is the same `EPIPE`.
     let broken_pipe = err.chain().any(|c| {
-        c.downcast_ref::<StdoutError>()
-            .is_some_and(|e| e.0.kind() == std::io::ErrorKind::BrokenPipe)
+        let io = c
+            .downcast_ref::<StdoutError>()
+            .map(|e| &e.0)
+            .or_else(|| c.downcast_ref::<std::io::Error>());
+        io.is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
     });
     if broken_pipe {
         return Failure::BrokenPipe;

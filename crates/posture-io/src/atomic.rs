@@ -8,9 +8,15 @@
 //! - A **symbolic link** is followed: the file it points to is replaced (the temporary file
 //!   is created beside the target and renamed onto the target, never onto the link, which
 //!   stays a link). A link whose target does not exist is refused.
-//! - A **device node, FIFO or socket** (`/dev/null`, `/dev/stdout`, a named pipe) is never
+//! - **Standard output** (`-`, `/dev/stdout`, `/proc/self/fd/1`, or any path to the file it
+//!   is open on) and other descriptors of the process are streamed into the descriptor as
+//!   given, never truncated or replaced: into a pipe, a terminal, or a file the shell opened
+//!   with `>` or `>>` (after its old content); see [`crate::descriptor`].
+//!   [`AtomicFile::create_seekable`] (MCAP) refuses them: give a file name.
+//! - A **device node, FIFO or socket** (`/dev/null`, `/dev/full`, a named pipe) is never
 //!   replaced by a regular file: [`AtomicFile::create`] writes through to it (and an error of
-//!   the device, such as `/dev/full`'s "no space left on device", is an I/O error naming it);
+//!   the device, such as `/dev/full`'s "no space left on device", is an I/O error naming it;
+//!   a FIFO is opened without blocking, see [`crate::descriptor::open_fifo`]);
 //!   [`AtomicFile::create_seekable`] (the MCAP writer, which seeks back) refuses it.
 //! - A directory, or a name ending in `/`, is refused.
 //!
@@ -23,6 +29,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+use crate::descriptor::{descriptor_of, open_fifo, Descriptor};
 use crate::error::{IoError, Result};
 
 /// Most bytes of the final file name kept in the temporary name (see the module docs).
@@ -45,7 +52,13 @@ enum Target {
     Regular(PathBuf),
     /// A device node, FIFO or socket at this path: written through.
     Special(PathBuf),
+    /// Standard output or another open descriptor: streamed into it.
+    Descriptor(Descriptor),
 }
+
+/// Why a file written with seeks cannot go to a descriptor.
+const SEEKABLE_DESCRIPTOR: &str = "standard output or another open descriptor, which cannot be \
+     rewound; this file is written with seeks and needs a regular file: give a file name";
 
 fn ends_with_separator(path: &Path) -> bool {
     let s = path.as_os_str().as_encoded_bytes();
@@ -63,6 +76,9 @@ fn resolve(name: &str, path: &Path) -> Result<Target> {
             path,
             "ends with a path separator, so it names a directory; a file name is needed",
         ));
+    }
+    if let Some(d) = descriptor_of(path) {
+        return Ok(Target::Descriptor(d));
     }
     let meta = match std::fs::symlink_metadata(path) {
         Ok(m) => m,
@@ -163,11 +179,20 @@ impl AtomicFile {
                 dest,
                 "a device, FIFO or socket; this file is written with seeks and needs a regular file",
             )),
+            Target::Descriptor(_) if seekable => {
+                Err(IoError::output("output path", dest, SEEKABLE_DESCRIPTOR))
+            }
+            Target::Descriptor(d) => {
+                let file = d.open().map_err(|e| IoError::write("open", dest, e))?;
+                Ok(Self {
+                    tmp: None,
+                    dest: dest.to_path_buf(),
+                    target: d.identity(),
+                    writer: Some(BufWriter::new(file)),
+                })
+            }
             Target::Special(target) => {
-                let file = OpenOptions::new()
-                    .write(true)
-                    .open(&target)
-                    .map_err(|e| IoError::write("open", dest, e))?;
+                let file = open_special(&target).map_err(|e| IoError::write("open", dest, e))?;
                 Ok(Self {
                     tmp: None,
                     dest: dest.to_path_buf(),
@@ -247,6 +272,18 @@ impl Drop for AtomicFile {
     }
 }
 
+/// Open a device node, FIFO or socket for writing (a FIFO without blocking in the kernel).
+fn open_special(target: &Path) -> std::io::Result<File> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if std::fs::metadata(target).is_ok_and(|m| m.file_type().is_fifo()) {
+            return open_fifo(target);
+        }
+    }
+    OpenOptions::new().write(true).open(target)
+}
+
 /// `dir` must accept new files: a probe file is created there (with `O_EXCL`) and removed.
 /// This is the only test that also holds for root and for read-only file systems.
 fn probe_writable(name: &str, path: &Path, dir: &Path) -> Result<()> {
@@ -293,6 +330,8 @@ fn check_file(name: &str, path: &Path, seekable: bool) -> Result<()> {
             "a device, FIFO or socket; this file is written with seeks and needs a regular file",
         )),
         Target::Special(_) => Ok(()),
+        Target::Descriptor(_) if seekable => Err(IoError::output(name, path, SEEKABLE_DESCRIPTOR)),
+        Target::Descriptor(_) => Ok(()),
         Target::Regular(target) => {
             let parent = parent_of(&target);
             if !parent.is_dir() {
@@ -326,8 +365,12 @@ pub fn check_output_dir(name: &str, dir: &Path) -> Result<()> {
 }
 
 /// Where `path` lands on disk, for comparing paths: the canonical path when it exists
-/// (symbolic links followed), else the canonical parent joined with the file name.
+/// (symbolic links followed), else the canonical parent joined with the file name; for
+/// standard output (`-`, `/dev/stdout`, ...) `/dev/stdout`, whatever it is open on.
 pub fn file_identity(path: &Path) -> PathBuf {
+    if let Some(d) = descriptor_of(path) {
+        return d.identity();
+    }
     if let Ok(p) = std::fs::canonicalize(path) {
         return p;
     }

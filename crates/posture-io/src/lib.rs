@@ -35,6 +35,7 @@
 pub mod atomic;
 pub mod csv;
 pub mod data;
+pub mod descriptor;
 pub mod error;
 pub mod figures;
 pub mod forceplate;
