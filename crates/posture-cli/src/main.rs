@@ -53,8 +53,22 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
-            let _ = e.print();
-            return ExitCode::from(e.exit_code() as u8);
+            // Help or version that cannot be written (`--help > /dev/full`, a closed pipe)
+            // is a failure like any other output's, not a success.
+            let printed = e
+                .print()
+                .and_then(|()| std::io::stdout().flush())
+                .map_err(console::StdoutError);
+            return match printed {
+                Err(err) if e.exit_code() == 0 => {
+                    let err = anyhow::Error::new(err);
+                    if exit::classify(&err) != exit::Failure::BrokenPipe {
+                        let _ = writeln!(std::io::stderr(), "error: {}", message(&err));
+                    }
+                    ExitCode::from(exit_code(&err))
+                }
+                _ => ExitCode::from(e.exit_code() as u8),
+            };
         }
     };
     match run(cli) {

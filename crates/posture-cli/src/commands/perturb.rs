@@ -235,12 +235,12 @@ pub fn run(a: &PerturbArgs) -> anyhow::Result<()> {
         Staged::write(dir, &figs)?.commit()?;
     }
     if a.sim.json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string_pretty(&sweep_json(&scenario, &spec, &result))?
         );
     } else {
-        print!("{}", table(&scenario, &spec, &result));
+        crate::out!("{}", table(&scenario, &spec, &result));
     }
     Ok(())
 }

@@ -62,9 +62,9 @@ pub fn run(args: &PolesArgs) -> anyhow::Result<()> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", table(&report));
+        crate::out!("{}", table(&report));
     }
     Ok(())
 }
