@@ -54,19 +54,12 @@ pub fn check_simulate_outputs(a: &SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `--out` writes MCAP whatever the name says, so a name with another extension (`run.csv`,
-/// `run.json`) is refused rather than filled with MCAP bytes; a name without an extension
-/// is accepted.
+/// `--out` must pass [`posture_io::check_mcap_output`] (the one rule of the CLI's `--out` and
+/// Python's `write_mcap`: a regular file named `*.mcap` or without an extension); a refused
+/// name gets the CLI's hint that CSV is `--csv`.
 fn check_mcap_name(p: &Path) -> anyhow::Result<()> {
-    match p.extension().and_then(|e| e.to_str()) {
-        Some(e) if !e.eq_ignore_ascii_case("mcap") => Err(crate::InputError(format!(
-            "invalid --out {}: --out writes an MCAP file, so its name must end in .mcap \
-             (or have no extension); use --csv FILE for CSV",
-            p.display()
-        ))
-        .into()),
-        _ => Ok(()),
-    }
+    posture_io::check_mcap_output("--out", p)
+        .map_err(|e| crate::InputError(format!("{e}; use --csv FILE for CSV")).into())
 }
 
 /// `outputs` distinct from `inputs` and from each other ([`posture_io::check_distinct`]).

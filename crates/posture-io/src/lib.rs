@@ -48,8 +48,10 @@ pub use atomic::{check_distinct, check_seekable_output_file, file_identity};
 pub use atomic::{check_output_dir, check_output_file, AtomicFile};
 pub use csv::{CsvRecorder, CSV_HEADER};
 pub use error::{IoError, Result};
-pub use figures::{render, write_figures, FIGURES};
-pub use mcap::{read_run, read_run_bytes, write_run, McapOptions, McapRecorder, Provenance};
+pub use figures::{plot_run_file, render, write_figures, FIGURES};
+pub use mcap::{
+    check_mcap_output, read_run, read_run_bytes, write_run, McapOptions, McapRecorder, Provenance,
+};
 pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use report::{
     render_figure, render_html, render_markdown, results_json, write_report, ReportFiles,

@@ -36,7 +36,10 @@ fn run_of(result: &PyRef<'_, PySimulationResult>) -> RunFile {
 /// under a temporary name and renamed when complete. Releases the GIL while it writes.
 ///
 /// Raises:
-///     ValueError: ``path``'s directory does not exist, or ``path`` is a directory.
+///     ValueError: ``path``'s directory does not exist, ``path`` is a directory, standard
+///         output or a device, or its name ends in another extension than ``.mcap``
+///         (``x.csv``: MCAP bytes are written whatever the name says), as ``posture-cli
+///         simulate --out``.
 ///     OSError: the file cannot be written (for example a full disk).
 #[pyfunction]
 pub fn write_mcap(
@@ -146,7 +149,8 @@ pub fn read_mcap<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyD
 /// path of an MCAP file (``str`` or ``os.PathLike``). Returns the paths written (``str``).
 ///
 /// Raises:
-///     ValueError: an unreadable or foreign MCAP file, or an unusable ``dir``.
+///     ValueError: an unreadable or foreign MCAP file, an unusable ``dir``, or a ``dir``
+///         whose figures would replace the MCAP file (``plot('d/sdf.svg', 'd')``).
 ///     OSError: a figure cannot be written.
 #[pyfunction]
 pub fn plot(
@@ -171,16 +175,13 @@ pub fn plot(
             )
         })?),
     };
+    // A path: posture-io's plot_run_file, the one implementation of `posture-cli plot`
+    // (which also refuses a figure that would replace the MCAP input).
     let written = py
-        .allow_threads(|| {
-            let run = match (run, path) {
-                (Some(run), _) => run,
-                (None, Some(p)) => {
-                    posture_io::read_run(&p).map_err(|e| e.named("result_or_path"))?
-                }
-                (None, None) => unreachable!("a run or a path"),
-            };
-            posture_io::write_figures("dir", &dir, &run)
+        .allow_threads(|| match (run, path) {
+            (Some(run), _) => posture_io::write_figures("dir", &dir, &run),
+            (None, Some(p)) => posture_io::plot_run_file("result_or_path", &p, "dir", &dir),
+            (None, None) => unreachable!("a run or a path"),
         })
         .map_err(io_err)?;
     Ok(written.iter().map(|p| p.display().to_string()).collect())

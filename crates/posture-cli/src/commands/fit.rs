@@ -266,18 +266,24 @@ pub fn fit_from_args(a: &FitArgs) -> anyhow::Result<(Scenario, Vec<RecordedTrial
 /// Run the subcommand.
 pub fn run(a: &FitArgs) -> anyhow::Result<()> {
     let (scenario, trials, settings) = fit_from_args(a)?;
+    // Every output (the TOML, the --plot directory and the figure it gets) usable, and none
+    // of them an input or another output (`--plot D -o D/fit_sdf.svg` is refused).
+    let mut outputs: Vec<(&str, PathBuf)> = Vec::new();
     if let Some(out) = &a.fit.output {
         posture_io::check_output_file("--output", out)?;
-        let mut inputs: Vec<(&str, PathBuf)> =
-            a.fit.files.iter().map(|f| ("FILE", f.clone())).collect();
-        if let Some(s) = &a.sim.scenario {
-            inputs.push(("--scenario", s.clone()));
-        }
-        crate::output_paths::distinct(&inputs, &[("--output", out.clone())])?;
+        outputs.push(("--output", out.clone()));
     }
     if let Some(d) = &a.sim.plot {
         posture_io::check_output_dir("--plot", d)?;
+        outputs.push(("--plot", d.clone()));
+        outputs.push(("--plot", d.join(posture_io::figures::fit::FIT_SDF_FIGURE)));
     }
+    let mut inputs: Vec<(&str, PathBuf)> =
+        a.fit.files.iter().map(|f| ("FILE", f.clone())).collect();
+    if let Some(s) = &a.sim.scenario {
+        inputs.push(("--scenario", s.clone()));
+    }
+    crate::output_paths::distinct(&inputs, &outputs)?;
     let stop = super::simulate::install_stop_handler()?;
     let bar = crate::console::progress_bar(
         settings.budget,

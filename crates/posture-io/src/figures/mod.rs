@@ -174,3 +174,27 @@ pub fn write_figures(name: &str, dir: &Path, run: &RunFile) -> Result<Vec<PathBu
     let figures = render(run)?;
     Staged::write(dir, &figures)?.commit()
 }
+
+/// The figures of the run in the MCAP file `input` (parameter `input_name`) drawn into `dir`
+/// (parameter `name`), as [`write_figures`]. No figure may be the input (`plot d/sdf.svg d`
+/// would replace the MCAP file by a figure): checked with [`crate::check_distinct`] before
+/// anything is read or written. The one implementation of `posture-cli plot` and of Python's
+/// `posture.plot(path, dir)`.
+///
+/// # Errors
+/// [`IoError::InvalidOutput`] for an unusable `dir` or a figure that is the input; the errors
+/// of [`crate::read_run`] (naming `input_name`) and of [`write_figures`].
+pub fn plot_run_file(
+    input_name: &str,
+    input: &Path,
+    name: &str,
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
+    crate::atomic::check_output_dir(name, dir)?;
+    let outputs: Vec<PathBuf> = FIGURES.iter().map(|f| dir.join(f)).collect();
+    let outputs: Vec<(&str, &Path)> = outputs.iter().map(|p| (name, p.as_path())).collect();
+    crate::atomic::check_distinct(&[(input_name, input)], &outputs)?;
+    let run = crate::read_run(input).map_err(|e| e.named(input_name))?;
+    let figures = render(&run)?;
+    Staged::write(dir, &figures)?.commit()
+}

@@ -36,7 +36,7 @@ pub mod schema;
 pub mod writer;
 
 pub use reader::{read_run, read_run_bytes};
-pub use writer::{write_run, McapRecorder};
+pub use writer::{check_mcap_output, write_run, McapRecorder};
 
 /// Topic of the true state.
 pub const TOPIC_STATE: &str = "/state";

@@ -272,16 +272,37 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
     }
 }
 
+/// An MCAP output `path` (parameter `name`) must be usable before anything is written: a
+/// regular file in an existing directory ([`crate::check_seekable_output_file`]: not standard
+/// output, a device or a FIFO, since MCAP is written with seeks), whose name ends in `.mcap` or
+/// has no extension. MCAP bytes are written whatever the name says, so a name such as
+/// `run.csv` or `run.json` is refused rather than filled with MCAP. The one check of the CLI's
+/// `--out` and Python's `write_mcap`.
+///
+/// # Errors
+/// [`IoError::InvalidOutput`] naming `name`, `path` and the reason.
+pub fn check_mcap_output(name: &str, path: &Path) -> Result<()> {
+    crate::atomic::check_seekable_output_file(name, path)?;
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if !e.eq_ignore_ascii_case("mcap") => Err(IoError::output(
+            name,
+            path,
+            "an MCAP file is written, so its name must end in .mcap (or have no extension)",
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Write `run` to the MCAP file `path` (complete or absent: under a temporary name, renamed
-/// when complete). `path`'s directory must exist (else [`IoError::InvalidOutput`] naming
-/// `path`).
+/// when complete). `path` must pass [`check_mcap_output`] (else [`IoError::InvalidOutput`]
+/// naming `path`).
 pub fn write_run(
     path: &Path,
     run: &RunFile,
     provenance: &Provenance,
     options: McapOptions,
 ) -> Result<()> {
-    crate::atomic::check_seekable_output_file("path", path)?;
+    check_mcap_output("path", path)?;
     let mut rec = McapRecorder::new(
         AtomicFile::create_seekable(path)?,
         &run.scenario,
