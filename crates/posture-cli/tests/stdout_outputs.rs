@@ -317,16 +317,10 @@ fn every_subcommand_into_a_full_or_closed_stdout_fails_without_panic() {
             "{what} > /dev/full: {e}"
         );
 
-        let mut child = Command::new(bin())
-            .args(&args)
-            .current_dir(&d)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take());
-        let o = wait(child, &what);
+        // The reader is gone before the program starts (no race with a short output).
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = run_into(&d, &args, Stdio::from(writer));
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(141), "{what} | (closed): {e}");
         assert!(e.is_empty(), "{what} | (closed): not quiet: {e}");
