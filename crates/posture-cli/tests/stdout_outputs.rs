@@ -85,7 +85,10 @@ fn simulate_csv_to_stdout_appends_to_the_shells_file() {
         );
         assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
         let text = std::fs::read_to_string(&log).unwrap();
-        assert!(text.starts_with("old\n"), "{name}: the old content lost:\n{text}");
+        assert!(
+            text.starts_with("old\n"),
+            "{name}: the old content lost:\n{text}"
+        );
         let header = line_of(&text, "t_s,theta1_rad");
         let last_row = line_of(&text, "0.04,");
         let report = line_of(&text, "Result:");
@@ -111,7 +114,10 @@ fn csv_to_stdout_works_into_a_truncated_file_and_a_pipe() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let file = std::fs::read_to_string(&out).unwrap();
     assert_eq!(line_of(&file, "t_s,theta1_rad"), 0, "{file}");
-    assert!(line_of(&file, "Result:") > line_of(&file, "0.04,"), "{file}");
+    assert!(
+        line_of(&file, "Result:") > line_of(&file, "0.04,"),
+        "{file}"
+    );
 
     let o = run_into(&d, &args, Stdio::piped());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -123,7 +129,11 @@ fn csv_to_stdout_works_into_a_truncated_file_and_a_pipe() {
             .map(String::from)
             .collect()
     };
-    assert_eq!(timeless(&piped), timeless(&file), "a pipe gets what a file gets");
+    assert_eq!(
+        timeless(&piped),
+        timeless(&file),
+        "a pipe gets what a file gets"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -142,7 +152,10 @@ fn analyze_csv_and_fit_output_to_stdout_append() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = std::fs::read_to_string(&log).unwrap();
     assert!(text.starts_with("old\n"), "{text}");
-    assert!(text.matches("BDS00001").count() >= 2, "CSV and table:\n{text}");
+    assert!(
+        text.matches("BDS00001").count() >= 2,
+        "CSV and table:\n{text}"
+    );
 
     let log = old_log(&d);
     let args = [
@@ -279,8 +292,16 @@ fn every_subcommand(dir: &Path) -> Vec<Vec<String>> {
             "1",
         ],
         vec![
-            "fit", &trial, "--controller", "lqr", "--params", "q,noise", "--seeds", "2",
-            "--budget", "4",
+            "fit",
+            &trial,
+            "--controller",
+            "lqr",
+            "--params",
+            "q,noise",
+            "--seeds",
+            "2",
+            "--budget",
+            "4",
         ],
         vec![
             "reproduce",
@@ -359,5 +380,24 @@ fn fit_output_equal_to_its_figure_is_refused() {
         std::fs::read_to_string(figs.join("fit_sdf.svg")).unwrap(),
         "mine"
     );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `poles --plot` reports the figures it wrote on standard error: a full standard error is
+/// no panic (it was `eprintln!`, exit 101).
+#[test]
+fn poles_plot_with_a_full_stderr_is_no_panic() {
+    let d = tmpdir("stderr-full");
+    let full = OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let child = Command::new(bin())
+        .args(["poles", "--scenario", "mihelj2003", "--plot", "figs"])
+        .current_dir(&d)
+        .stdout(Stdio::null())
+        .stderr(Stdio::from(full))
+        .spawn()
+        .unwrap();
+    let o = wait(child, "poles --plot 2> /dev/full");
+    assert_eq!(o.status.code(), Some(0));
+    assert!(d.join("figs").is_dir());
     let _ = std::fs::remove_dir_all(&d);
 }

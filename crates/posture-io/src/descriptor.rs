@@ -102,10 +102,15 @@ fn fd_number(p: &Path) -> Option<u32> {
         _ => {}
     }
     let own = format!("/proc/{}/fd/", std::process::id());
-    ["/dev/fd/", "/proc/self/fd/", "/proc/thread-self/fd/", own.as_str()]
-        .iter()
-        .find_map(|prefix| s.strip_prefix(prefix))
-        .and_then(|n| n.parse().ok())
+    [
+        "/dev/fd/",
+        "/proc/self/fd/",
+        "/proc/thread-self/fd/",
+        own.as_str(),
+    ]
+    .iter()
+    .find_map(|prefix| s.strip_prefix(prefix))
+    .and_then(|n| n.parse().ok())
 }
 
 /// The descriptor `path` names, if any (see the module docs): `-`; a descriptor path, or a

@@ -52,7 +52,10 @@ fn standard_output_is_written_through_never_renamed_onto() {
     drop(f);
     for p in ["-", "/dev/stdout"] {
         let e = AtomicFile::create_seekable(Path::new(p)).err().unwrap();
-        assert!(e.is_bad_input() && e.to_string().contains("file name"), "{e}");
+        assert!(
+            e.is_bad_input() && e.to_string().contains("file name"),
+            "{e}"
+        );
         let e = check_mcap_output("--out", Path::new(p)).unwrap_err();
         assert!(e.to_string().contains("--out"), "{e}");
     }
@@ -65,7 +68,10 @@ fn mcap_names_of_another_format_are_refused() {
         let e = check_mcap_output("path", &d.join(name)).unwrap_err();
         assert!(matches!(e, IoError::InvalidOutput { .. }), "{e}");
         let msg = e.to_string();
-        assert!(msg.contains("path") && msg.contains(name) && msg.contains(".mcap"), "{msg}");
+        assert!(
+            msg.contains("path") && msg.contains(name) && msg.contains(".mcap"),
+            "{msg}"
+        );
     }
     for name in ["run.mcap", "RUN.MCAP", "run"] {
         check_mcap_output("path", &d.join(name)).unwrap();

@@ -4,8 +4,7 @@
 
 /// `posture-cli plot`.
 pub fn run(args: &crate::args::PlotArgs) -> anyhow::Result<()> {
-    let written =
-        posture_io::plot_run_file("FILE.mcap", &args.input, "--output", &args.output)?;
+    let written = posture_io::plot_run_file("FILE.mcap", &args.input, "--output", &args.output)?;
     for p in written {
         crate::outln!("wrote {}", p.display());
     }

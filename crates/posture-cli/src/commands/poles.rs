@@ -3,6 +3,7 @@
 //! `posture_sim::poles`; this module parses and formats.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 
 use clap::Args;
 use posture_sim::poles::{pole_report, Pole, PoleReport};
@@ -58,7 +59,8 @@ pub fn run(args: &PolesArgs) -> anyhow::Result<()> {
         let paths =
             posture_io::figures::poles::write_pole_figures("--plot", dir, &report, &subtitle)?;
         for p in paths {
-            eprintln!("wrote {}", p.display());
+            // Not eprintln!: a full or closed stderr must not turn a finished run into a panic.
+            let _ = writeln!(std::io::stderr(), "wrote {}", p.display());
         }
     }
     if a.json {
