@@ -160,7 +160,12 @@ mod tests {
         let stopped = Interrupted {
             steps: 3,
             t_s: 0.03,
+            written: vec!["run.csv".into()],
         };
+        assert_eq!(
+            stopped.to_string(),
+            "interrupted after 3 steps (0.03 s simulated); run.csv holds those steps"
+        );
         assert_eq!(
             code_of(anyhow::Error::new(stopped).context("simulate")),
             130

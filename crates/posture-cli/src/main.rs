@@ -32,14 +32,26 @@ use crate::commands::{analyze, fit, linearize, perturb, plot, poles, reproduce, 
 pub struct InputError(pub String);
 
 /// The run was stopped by Ctrl-C (SIGINT) or SIGTERM (exit code 130) after its outputs were
-/// completed with the steps simulated so far.
+/// completed with the steps simulated so far; the message names those outputs, or says that
+/// nothing was written.
 #[derive(Debug, thiserror::Error)]
-#[error("interrupted after {steps} steps ({t_s} s simulated); the output files hold those steps")]
+#[error("interrupted after {steps} steps ({t_s} s simulated); {}", written_text(.written))]
 pub struct Interrupted {
     /// Steps simulated.
     pub steps: usize,
     /// Simulated time, s.
     pub t_s: f64,
+    /// The output files written (with the steps simulated), as the user named them.
+    pub written: Vec<String>,
+}
+
+/// What an interrupted run's message says about its outputs.
+fn written_text(written: &[String]) -> String {
+    match written {
+        [] => "no output file was asked for".into(),
+        [one] => format!("{one} holds those steps"),
+        more => format!("{} hold those steps", more.join(", ")),
+    }
 }
 
 /// A study stopped by Ctrl-C (SIGINT) or SIGTERM that wrote nothing (exit code 130); the

@@ -6,9 +6,13 @@
 //! - [`ErrorKind`] and [`Classify`]: the one classification of errors. Every library error
 //!   enum implements [`Classify::kind`]; the CLI maps the kind to its exit code and the Python
 //!   binding to its exception type, each in one table (see [`ErrorKind`]).
+//! - [`Cancel`] and [`Interrupted`]: the one stop flag every long computation checks, and the
+//!   error it returns when stopped ([`ErrorKind::Interrupted`]).
 
+mod cancel;
 mod num;
 
+pub use cancel::{Cancel, Interrupted};
 pub use num::{compact, fmt_num, Num};
 
 use thiserror::Error;

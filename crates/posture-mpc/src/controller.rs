@@ -62,6 +62,18 @@ pub trait Controller: Send {
     /// predicted state `x̂(k + n_a | k)` (dimensionless `[θ1, θ2, dθ1/dτ, dθ2/dτ]`).
     fn command(&mut self, predicted_state: &Vector4<f64>) -> Result<(Vector2<f64>, ControlStatus)>;
 
+    /// [`Controller::command`] that `cancel` can stop part-way (an iterative solve checks it
+    /// every iteration and then fails with [`crate::MpcError::Interrupted`]). The default,
+    /// for controllers whose command is a fixed, short computation, ignores `cancel`.
+    fn command_cancellable(
+        &mut self,
+        predicted_state: &Vector4<f64>,
+        cancel: posture_core::Cancel<'_>,
+    ) -> Result<(Vector2<f64>, ControlStatus)> {
+        let _ = cancel;
+        self.command(predicted_state)
+    }
+
     /// Forget any warm-start information (start of a new run).
     fn reset(&mut self) {}
 }

@@ -51,6 +51,10 @@ pub enum MpcError {
     /// An error from the model crate.
     #[error(transparent)]
     Model(#[from] posture_model::ModelError),
+    /// The computation was stopped by its [`posture_core::Cancel`] (Ctrl-C, SIGTERM); it has
+    /// no result.
+    #[error(transparent)]
+    Interrupted(#[from] posture_core::Interrupted),
 }
 
 impl Classify for MpcError {
@@ -67,6 +71,7 @@ impl Classify for MpcError {
             | Self::Singular(_)
             | Self::SolverFailure(_) => ErrorKind::Numerical,
             Self::Model(e) => e.kind(),
+            Self::Interrupted(e) => e.kind(),
         }
     }
 }
@@ -94,6 +99,7 @@ mod kind_tests {
             | MpcError::Singular(_)
             | MpcError::SolverFailure(_)
             | MpcError::Model(_) => ErrorKind::Numerical,
+            MpcError::Interrupted(_) => ErrorKind::Interrupted,
         }
     }
 
@@ -117,6 +123,7 @@ mod kind_tests {
             MpcError::Singular("x".into()),
             MpcError::SolverFailure("x".into()),
             MpcError::Model(posture_model::ModelError::Singular("x".into())),
+            MpcError::Interrupted(posture_core::Interrupted),
         ];
         for e in &every {
             assert_eq!(e.kind(), expected(e), "{e}");

@@ -35,4 +35,4 @@ pub use riccati::{CareSolution, DareSolution, DareSolutionFixed, RiccatiSettings
 
 pub use controller::{Backend, ControlStatus, Controller};
 pub use error::{MpcError, Result};
-pub use posture_core::{Classify, ErrorKind, InvalidParameter};
+pub use posture_core::{Cancel, Classify, ErrorKind, Interrupted, InvalidParameter};

@@ -55,7 +55,9 @@
 //! two innovation draws), so the same scenario gives a bit-identical trajectory. Only the
 //! measured solver times differ between runs.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
+
+use posture_core::{Cancel, ErrorKind};
 
 use nalgebra::{Vector2, Vector4};
 use rand::SeedableRng;
@@ -202,23 +204,49 @@ pub fn discrete_model(scenario: &Scenario) -> Result<(DiscreteModel, Units)> {
 
 /// Run a scenario to the end, streaming every step to `recorder`. `stop`, when set from
 /// another thread (a Ctrl-C handler), ends the run early; the summary then says `truncated`.
+///
+/// The flag is checked before every step and inside the controller's solve (every Newton
+/// iteration of the NQR), so a run stops within one Newton iteration; a step stopped
+/// part-way is not recorded.
 pub fn run(
     scenario: &Scenario,
     recorder: &mut dyn Recorder,
     stop: Option<&AtomicBool>,
 ) -> Result<RunSummary> {
+    let cancel = Cancel::from_option(stop);
     let mut state = LoopState::setup(scenario)?;
     let mut truncated = false;
     for k in 0..scenario.steps() {
-        if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+        if cancel.is_cancelled() {
             truncated = true;
             break;
         }
-        if !state.step(k, recorder)? {
-            break;
+        match state.step(k, recorder, cancel) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) if e.kind() == ErrorKind::Interrupted => {
+                truncated = true;
+                break;
+            }
+            Err(e) => return Err(e),
         }
     }
     state.summary(truncated)
+}
+
+/// [`run`] for a caller that needs the whole run (a study's evaluation, a sweep's row): a run
+/// that `stop` ends early is [`SimError::Interrupted`], never a short run that would be taken
+/// for data.
+pub fn run_to_end(
+    scenario: &Scenario,
+    recorder: &mut dyn Recorder,
+    stop: Option<&AtomicBool>,
+) -> Result<RunSummary> {
+    let summary = run(scenario, recorder, stop)?;
+    if summary.truncated {
+        return Err(posture_core::Interrupted.into());
+    }
+    Ok(summary)
 }
 
 /// Run a scenario and keep the whole trajectory in memory.
@@ -320,12 +348,12 @@ impl<'a> LoopState<'a> {
     }
 
     /// Step `k` (module docs, steps 1-5); `false` when the body fell and the run ends.
-    fn step(&mut self, k: usize, recorder: &mut dyn Recorder) -> Result<bool> {
+    fn step(&mut self, k: usize, recorder: &mut dyn Recorder, cancel: Cancel<'_>) -> Result<bool> {
         let t = k as f64 * self.scenario.timing.dt_s;
         // 1. Delayed measurement.
         let (measurement, w) = self.measure();
         // 2-3. Estimate and command.
-        let decision = self.controller.step(&measurement)?;
+        let decision = self.controller.step(&measurement, cancel)?;
         self.solver.add(&decision.status);
         // 4. Acting torque.
         let (u, v, platform_a) = self.acting_torque(decision.command, t);

@@ -17,6 +17,7 @@
 //! The NQR with activation is rejected (its MPC prediction model has no activation state).
 
 use nalgebra::{Matrix2x4, Vector2, Vector4};
+use posture_core::Cancel;
 use posture_model::DiscreteModel;
 use posture_mpc::lqr::{self, Lqr};
 use posture_mpc::nqr::{Nqr, NqrWeights};
@@ -92,7 +93,9 @@ pub trait LoopController: Send {
     ///
     /// # Errors
     /// The estimator's or the solver's errors (a missing measurement channel).
-    fn step(&mut self, measurement: &Measurement) -> Result<Decision>;
+    /// `cancel` may stop an iterative solve part-way (the NQR's Newton iterations); the step
+    /// then fails with an [`posture_core::ErrorKind::Interrupted`] error.
+    fn step(&mut self, measurement: &Measurement, cancel: Cancel<'_>) -> Result<Decision>;
 }
 
 /// Properties of each controller kind (the one place they are defined).

@@ -27,6 +27,10 @@ pub enum SimError {
     /// A recorder failed (for example a full disk under an output file).
     #[error("cannot record the run: {0}")]
     Recorder(String),
+    /// The run was stopped by its stop flag (Ctrl-C, SIGTERM) where a complete run was needed
+    /// ([`crate::closed_loop::run_to_end`]): there is no result.
+    #[error(transparent)]
+    Interrupted(#[from] posture_core::Interrupted),
 }
 
 impl Classify for SimError {
@@ -39,6 +43,7 @@ impl Classify for SimError {
             Self::Mpc(e) => e.kind(),
             Self::Metrics(e) => e.kind(),
             Self::Recorder(_) => ErrorKind::Io,
+            Self::Interrupted(e) => e.kind(),
         }
     }
 }
@@ -62,6 +67,7 @@ mod kind_tests {
             | SimError::Metrics(_) => ErrorKind::BadInput,
             SimError::Mpc(_) => ErrorKind::Numerical,
             SimError::Recorder(_) => ErrorKind::Io,
+            SimError::Interrupted(_) => ErrorKind::Interrupted,
         }
     }
 
@@ -76,6 +82,7 @@ mod kind_tests {
                 InvalidParameter::new("dt", 0, "x"),
             )),
             SimError::Recorder("x".into()),
+            SimError::Interrupted(posture_core::Interrupted),
         ];
         for e in &every {
             assert_eq!(e.kind(), expected(e), "{e}");

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 
+use posture_core::Cancel;
 use posture_model::{DelayLine, DelaySteps, DiscreteModel};
 use posture_mpc::kalman::{KalmanNoise, KalmanPredictor};
 use posture_mpc::{ColoredKalmanPredictor, Controller};
@@ -135,10 +136,10 @@ impl LoopController for FeedbackLoop {
 
     /// The estimate `x̂(k + n_a | k)`, the feedback's command for it, and its status (the
     /// time is that of the feedback alone, not of the estimator).
-    fn step(&mut self, m: &Measurement) -> Result<Decision> {
+    fn step(&mut self, m: &Measurement, cancel: Cancel<'_>) -> Result<Decision> {
         let x_hat = self.estimator.update(&m.state)?;
         let t0 = Instant::now();
-        let (u_c, mut status) = self.controller.command(&x_hat)?;
+        let (u_c, mut status) = self.controller.command_cancellable(&x_hat, cancel)?;
         status.time_s = t0.elapsed().as_secs_f64();
         self.estimator.commanded(&u_c);
         Ok(Decision {

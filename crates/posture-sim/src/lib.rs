@@ -49,8 +49,8 @@ pub mod summary;
 pub mod sweep;
 
 pub use closed_loop::{
-    run, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats, StepRecord, Tee,
-    Trajectory,
+    run, run_to_end, simulate, Metrics, NullRecorder, Recorder, RunSummary, SolverStats,
+    StepRecord, Tee, Trajectory,
 };
 pub use controllers::{Decision, Held, LoopController, Measurement};
 pub use ensemble::{
@@ -61,7 +61,7 @@ pub use error::{Result, SimError};
 pub use floor::{predictability_floor, PredictabilityFloor};
 pub use overrides::Overrides;
 pub use perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
-pub use posture_core::{Classify, ErrorKind, InvalidParameter};
+pub use posture_core::{Cancel, Classify, ErrorKind, Interrupted, InvalidParameter};
 pub use scenario::{
     BaseOfSupport, ControllerKind, ControllerSpec, Delays, EstimatorKind, Noise, NoiseInput,
     PlantKind, PlantSpec, Scenario, Timing, DEFAULT_ACTIVATION_TAU_S, DEFAULT_NOISE,

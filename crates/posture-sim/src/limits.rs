@@ -16,7 +16,11 @@ pub use posture_model::{
     GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS, MAX_DT_S,
     MAX_NAME_CHARS, MIN_DT_S, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
 };
+pub use posture_mpc::nqr::{
+    MAX_BACKTRACKS, MAX_FALLBACK_ITERATIONS, MAX_NEWTON_ITERATIONS, NEWTON_TOLERANCE_RANGE,
+};
 pub use posture_mpc::nqr::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
+pub use posture_mpc::riccati::MAX_RICCATI_ITERATIONS;
 pub use posture_mpc::{MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
 
 pub use crate::lqg::MAX_ACTIVATION_TAU_S;
@@ -209,6 +213,14 @@ mod tests {
             format!(
                 "(0, {MAX_HORIZON_S}] s (`MAX_HORIZON_S`), a multiple of `dt`, at most {MAX_HORIZON_STEPS} steps (`MAX_HORIZON_STEPS`)"
             ),
+            format!("0 .. {MAX_NEWTON_ITERATIONS} (`MAX_NEWTON_ITERATIONS`)"),
+            format!(
+                "{:e} .. {} (`NEWTON_TOLERANCE_RANGE`)",
+                NEWTON_TOLERANCE_RANGE.0, NEWTON_TOLERANCE_RANGE.1
+            ),
+            format!("1 .. {MAX_BACKTRACKS} (`MAX_BACKTRACKS`)"),
+            format!("1 .. {MAX_FALLBACK_ITERATIONS} (`MAX_FALLBACK_ITERATIONS`)"),
+            format!("1 .. {MAX_RICCATI_ITERATIONS} (`MAX_RICCATI_ITERATIONS`)"),
             format!("0 .. {MAX_COP_WEIGHT:e} (`MAX_COP_WEIGHT`)"),
             format!("{r0:e} .. {r1:e} (`TORQUE_WEIGHT_RANGE`)"),
             format!("even, 2 .. {MAX_COP_POWER} (`MAX_COP_POWER`)"),

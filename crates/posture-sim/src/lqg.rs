@@ -36,6 +36,7 @@ use nalgebra::{Vector2, Vector4};
 
 use std::time::Instant;
 
+use posture_core::Cancel;
 use posture_model::{ExtendedPlant, ExtendedSettings};
 use posture_mpc::lqg::{LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights};
 use posture_mpc::ControlStatus;
@@ -177,7 +178,7 @@ impl LoopController for LqgLoop {
 
     /// The command `u_c(k)` for the delayed state measurement and the measured ankle
     /// torque, and the pendulum part of the LQG's estimate `x̂(k|k)`.
-    fn step(&mut self, m: &Measurement) -> Result<Decision> {
+    fn step(&mut self, m: &Measurement, _cancel: Cancel<'_>) -> Result<Decision> {
         let t0 = Instant::now();
         let y = &m.state;
         let a_meas = m.ankle_torque.ok_or_else(|| {

@@ -33,6 +33,7 @@ use std::time::Instant;
 
 use nalgebra::{Matrix4x2, Matrix6, Matrix6x2, SVector, Vector2, Vector4, Vector6};
 
+use posture_core::Cancel;
 use posture_model::{DiscreteModel, ExtendedPlant, ExtendedSettings, LinearModel, Units};
 use posture_mpc::kalman_colored::ActivatedKalmanPredictor;
 use posture_mpc::lqr::{design_activated, ActivatedLqrDesign};
@@ -242,7 +243,7 @@ impl LoopController for ActivatedLqrLoop {
 
     /// The command `u_c(k)` for the delayed measurement `y(k)`, and the body part of the
     /// prediction `x̂(k + n_a | k)`.
-    fn step(&mut self, m: &Measurement) -> Result<Decision> {
+    fn step(&mut self, m: &Measurement, _cancel: Cancel<'_>) -> Result<Decision> {
         let t0 = Instant::now();
         let z = self.predictor.predict_state(&m.state);
         let u = self.design.command(&z.fixed_rows::<6>(0).into_owned());

@@ -589,8 +589,14 @@ impl Scenario {
             ));
         }
         crate::limits::check_state("initial_state", &self.initial_state)?;
-        c.nqr.validate()?;
-        c.riccati.validate()?;
+        // The settings name their fields within their own struct; the scenario's TOML keys
+        // are `controller.nqr.newton.max_iterations`, `controller.riccati.max_iter`, ...
+        c.nqr
+            .validate()
+            .map_err(|e| named_within(e, "controller.nqr."))?;
+        c.riccati
+            .validate()
+            .map_err(|e| named_within(e, "controller."))?;
         crate::lqg::validate(self)?;
         crate::perturbation::validate_all(&self.perturbation, dt)?;
         Ok(())
@@ -632,5 +638,17 @@ impl Scenario {
             }
             NoiseInput::Torque => 0.0,
         }
+    }
+}
+
+/// `e` with the name of its invalid parameter put under the TOML table `prefix` (the Riccati
+/// settings' `riccati tol` becomes `controller.riccati.tol`).
+fn named_within(e: posture_mpc::MpcError, prefix: &str) -> posture_mpc::MpcError {
+    match e {
+        posture_mpc::MpcError::InvalidParameter(mut p) => {
+            p.name = format!("{prefix}{}", p.name.replace(' ', "."));
+            posture_mpc::MpcError::InvalidParameter(p)
+        }
+        other => other,
     }
 }

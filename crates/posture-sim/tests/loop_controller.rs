@@ -60,7 +60,7 @@ fn the_registry_builds_every_kind_with_the_properties_it_declares() {
             state: y,
             ankle_torque: c.measures_ankle_torque().then_some(0.0),
         };
-        let d = c.step(&m).unwrap();
+        let d = c.step(&m, posture_core::Cancel::NEVER).unwrap();
         assert_eq!(
             d.status.backend == Backend::Newton,
             kind.solves_mpc(),
@@ -92,7 +92,10 @@ fn the_registry_refuses_what_it_cannot_build_without_panicking() {
         state: Vector4::zeros(),
         ankle_torque: None,
     };
-    let e = c.step(&m).expect_err("no ankle torque").to_string();
+    let e = c
+        .step(&m, posture_core::Cancel::NEVER)
+        .expect_err("no ankle torque")
+        .to_string();
     assert!(e.contains("ankle"), "{e}");
 }
 

@@ -23,6 +23,9 @@ pub enum StudyError {
     /// An error of the metrics (of a recording or of a simulated run).
     #[error(transparent)]
     Metrics(#[from] posture_metrics::MetricsError),
+    /// The study was stopped by its stop flag (Ctrl-C, SIGTERM) before it had a result.
+    #[error(transparent)]
+    Interrupted(#[from] posture_core::Interrupted),
 }
 
 impl Classify for StudyError {
@@ -33,6 +36,7 @@ impl Classify for StudyError {
             Self::Sim(e) => e.kind(),
             Self::Model(e) => e.kind(),
             Self::Metrics(e) => e.kind(),
+            Self::Interrupted(e) => e.kind(),
         }
     }
 }
@@ -54,6 +58,7 @@ mod kind_tests {
                 ErrorKind::BadInput
             }
             StudyError::Sim(_) => ErrorKind::Io,
+            StudyError::Interrupted(_) => ErrorKind::Interrupted,
         }
     }
 
@@ -66,6 +71,7 @@ mod kind_tests {
             StudyError::Metrics(posture_metrics::MetricsError::InvalidParameter(
                 InvalidParameter::new("dt", 0, "x"),
             )),
+            StudyError::Interrupted(posture_core::Interrupted),
         ];
         for e in &every {
             assert_eq!(e.kind(), expected(e), "{e}");

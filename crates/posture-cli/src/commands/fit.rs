@@ -17,7 +17,7 @@ use posture_study::fit::{
 };
 
 use crate::args::SimulateArgs;
-use crate::{InputError, Interrupted};
+use crate::{Cancelled, InputError};
 use posture_io::forceplate::{detect_format, FileFormat};
 
 /// Examples of `fit --help`.
@@ -289,16 +289,25 @@ pub fn run(a: &FitArgs) -> anyhow::Result<()> {
             b.set_message(format!("{best:.4}"));
         }
     };
-    let report = fit(&scenario, &trials, &settings, &tick, Some(stop))?;
+    let report = match fit(&scenario, &trials, &settings, &tick, Some(stop)) {
+        Ok(r) => r,
+        Err(e) if e.kind() == posture_core::ErrorKind::Interrupted => {
+            return Err(Cancelled(
+                "fit interrupted before its first evaluation completed; nothing was written".into(),
+            )
+            .into());
+        }
+        Err(e) => return Err(e.into()),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     if report.termination == "interrupted" {
-        return Err(Interrupted {
-            steps: report.evaluations,
-            t_s: 0.0,
-        })
-        .context("the fit was interrupted; nothing was written");
+        return Err(Cancelled(format!(
+            "fit interrupted after {} completed evaluations; nothing was written",
+            report.evaluations
+        ))
+        .into());
     }
     let subtitle = subtitle(&report);
     if let Some(dir) = &a.sim.plot {

@@ -159,9 +159,15 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         crate::out!("{}", table(&scenario, &summary));
     }
     if summary.truncated {
+        let written = [&a.csv, &a.out, &a.plot]
+            .into_iter()
+            .flatten()
+            .map(|p| p.display().to_string())
+            .collect();
         return Err(Interrupted {
             steps: summary.steps,
             t_s: summary.steps as f64 * scenario.timing.dt_s,
+            written,
         }
         .into());
     }

@@ -57,11 +57,15 @@ mod transition;
 use std::time::Instant;
 
 use nalgebra::{Matrix2x4, Vector2, Vector4};
+use posture_core::Cancel;
 use posture_model::{DiscreteModel, UnitSystem};
 
 pub use problem::{horizon_steps, NqrWeights, DEFAULT_HORIZON_S, HORIZON_STEP_TOLERANCE};
 pub use problem::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
 pub use settings::{FallbackSettings, LineSearchSettings, NewtonSettings, NqrSettings};
+pub use settings::{
+    MAX_BACKTRACKS, MAX_FALLBACK_ITERATIONS, MAX_NEWTON_ITERATIONS, NEWTON_TOLERANCE_RANGE,
+};
 pub use solution::{ClarabelReport, NewtonOutcome, NewtonReport, NqrSolution, NqrStatus};
 
 use crate::controller::{Backend, ControlStatus, Controller};
@@ -276,7 +280,7 @@ impl NqrSolver {
         self.modal.is_some() && self.settings.newton.modal
     }
 
-    fn run_newton(&mut self, x0: &Vector4<f64>, start: Start) -> NewtonReport {
+    fn run_newton(&mut self, x0: &Vector4<f64>, start: Start, cancel: Cancel<'_>) -> NewtonReport {
         let warm = start == Start::Warm && self.has_solution;
         let sol = &mut self.sol;
         let ws = &mut self.ws;
@@ -299,6 +303,7 @@ impl NqrSolver {
                     &(basis.t_inv * x0),
                     warm,
                     CoordKind::Modal,
+                    cancel,
                 );
                 for (x, z) in sol.states.iter_mut().zip(self.work.z.iter()) {
                     *x = basis.t * z;
@@ -317,6 +322,7 @@ impl NqrSolver {
                     x0,
                     warm,
                     CoordKind::Original,
+                    cancel,
                 );
                 sol.states.copy_from_slice(&self.work.z);
                 r
@@ -324,7 +330,7 @@ impl NqrSolver {
         }
     }
 
-    fn run_clarabel(&mut self, x0: &Vector4<f64>) -> Result<ClarabelReport> {
+    fn run_clarabel(&mut self, x0: &Vector4<f64>, cancel: Cancel<'_>) -> Result<ClarabelReport> {
         let sol = &mut self.sol;
         let r = socp::solve(
             &self.stage,
@@ -334,6 +340,7 @@ impl NqrSolver {
             &mut sol.states,
             &mut sol.commands,
             &mut sol.cops,
+            cancel,
         );
         match r {
             Ok(rep) => {
@@ -363,7 +370,7 @@ impl NqrSolver {
     pub fn solve_newton(&mut self, x0: &Vector4<f64>, start: Start) -> Result<&NqrSolution> {
         check_state("x0", x0)?;
         let t0 = Instant::now();
-        let report = self.run_newton(x0, start);
+        let report = self.run_newton(x0, start, Cancel::NEVER);
         self.accept_newton(report, t0, |_| "nqr: cost of the Newton start".into())
     }
 
@@ -372,7 +379,7 @@ impl NqrSolver {
         check_state("x0", x0)?;
         let t0 = Instant::now();
         self.sol.cost_trace.clear();
-        let rep = self.run_clarabel(x0)?;
+        let rep = self.run_clarabel(x0, Cancel::NEVER)?;
         Ok(self.accept_clarabel(NewtonReport::not_run(), false, rep, t0))
     }
 
@@ -380,9 +387,26 @@ impl NqrSolver {
     /// `settings.fallback.enabled`); the status says which produced the solution. With the
     /// fallback disabled a non-converged Newton iterate is returned with its outcome.
     pub fn solve(&mut self, x0: &Vector4<f64>, start: Start) -> Result<&NqrSolution> {
+        self.solve_cancellable(x0, start, Cancel::NEVER)
+    }
+
+    /// [`NqrSolver::solve`] that `cancel` stops: Newton checks it before every iteration, and
+    /// it is checked again before the Clarabel fallback (whose solve, bounded by
+    /// `fallback.max_iterations`, cannot be stopped part-way). A stopped solve is
+    /// [`MpcError::Interrupted`] and leaves no warm start.
+    pub fn solve_cancellable(
+        &mut self,
+        x0: &Vector4<f64>,
+        start: Start,
+        cancel: Cancel<'_>,
+    ) -> Result<&NqrSolution> {
         check_state("x0", x0)?;
         let t0 = Instant::now();
-        let report = self.run_newton(x0, start);
+        let report = self.run_newton(x0, start, cancel);
+        if cancel.is_cancelled() {
+            self.has_solution = false;
+            return Err(posture_core::Interrupted.into());
+        }
         let newton_ok = report.outcome == NewtonOutcome::Converged;
         if newton_ok || !self.settings.fallback.enabled {
             return self.accept_newton(report, t0, |report| {
@@ -392,7 +416,10 @@ impl NqrSolver {
                 )
             });
         }
-        let rep = self.run_clarabel(x0).map_err(|e| {
+        let rep = self.run_clarabel(x0, cancel).map_err(|e| {
+            if let MpcError::Interrupted(i) = e {
+                return MpcError::Interrupted(i);
+            }
             MpcError::SolverFailure(format!(
                 "nqr: Newton ended {:?} after {} iterations and the Clarabel fallback failed: {e}",
                 report.outcome, report.iterations
@@ -490,12 +517,22 @@ impl Controller for Nqr {
     }
 
     fn command(&mut self, predicted_state: &Vector4<f64>) -> Result<(Vector2<f64>, ControlStatus)> {
+        self.command_cancellable(predicted_state, Cancel::NEVER)
+    }
+
+    fn command_cancellable(
+        &mut self,
+        predicted_state: &Vector4<f64>,
+        cancel: Cancel<'_>,
+    ) -> Result<(Vector2<f64>, ControlStatus)> {
         let start = if self.solver.settings.warm_start {
             Start::Warm
         } else {
             Start::Cold
         };
-        let sol = self.solver.solve(predicted_state, start)?;
+        let sol = self
+            .solver
+            .solve_cancellable(predicted_state, start, cancel)?;
         Ok((sol.first_command(), sol.status.control_status()))
     }
 
@@ -532,6 +569,7 @@ fn run_newton_in<T: Transition>(
     z0: &Vector4<f64>,
     warm: bool,
     coords: CoordKind,
+    cancel: Cancel<'_>,
 ) -> NewtonReport {
     // A warm start needs the previous plan in these coordinates.
     let mut warm = warm && states.coords == coords;
@@ -568,5 +606,6 @@ fn run_newton_in<T: Transition>(
             trace: &mut sol.cost_trace,
         },
         warm,
+        cancel,
     )
 }

@@ -95,6 +95,7 @@
 //! solves and controller calls).
 
 use nalgebra::{Matrix2x4, Matrix4, RowVector4, Vector2, Vector4};
+use posture_core::Cancel;
 
 use super::problem::CopPower;
 use super::settings::NqrSettings;
@@ -462,6 +463,7 @@ pub(crate) fn newton<T: Transition>(
     ws: &mut Workspace,
     it: Iterate<'_>,
     warm_started: bool,
+    cancel: Cancel<'_>,
 ) -> NewtonReport {
     let ns = &settings.newton;
     let ls = &settings.line_search;
@@ -484,6 +486,10 @@ pub(crate) fn newton<T: Transition>(
         return report;
     }
     while report.iterations < ns.max_iterations {
+        // One iteration is O(N); a stopped solve ends here and its caller reports it.
+        if cancel.is_cancelled() {
+            return report;
+        }
         let lam2 = match stage.backward(it.cop, it.u, &mut ws.gain, &mut ws.ff) {
             Ok(l) => l,
             Err(o) => {

@@ -9,6 +9,29 @@ use serde::{Deserialize, Serialize};
 use super::problem::invalid;
 use crate::error::Result;
 
+/// Most Newton directions per solve (`newton.max_iterations`). Typical solves take 3-15 and the
+/// default cap is 100; a solve that has not converged in 1000 is not converging (the Clarabel
+/// fallback takes over). Bounds one controller step: 1000 iterations at the longest look-ahead
+/// (`MAX_HORIZON_STEPS`) take a few seconds, and the solve checks its stop flag every
+/// iteration. `newton.max_iterations = 1e9` was accepted and made one step endless.
+pub const MAX_NEWTON_ITERATIONS: usize = 1000;
+
+/// Valid range of `newton.tolerance` (relative: `λ²/2 <= tolerance · J`). Below `1e-16`, half
+/// the unit roundoff, the test compares `λ²/2` with less than the rounding error of `J` itself
+/// and passes only by accident (`tolerance = 0` never did: every solve ran to the iteration
+/// cap); above 1 it accepts an iterate whose predicted decrease exceeds its whole cost.
+pub const NEWTON_TOLERANCE_RANGE: (f64, f64) = (1e-16, 1.0);
+
+/// Most backtracks of one line search (`line_search.max_backtracks`). The default 40 reaches a
+/// step of `0.5^40 ≈ 1e-12`; 1000 allows even a slow `backtrack` factor (0.97^1000 ≈ 1e-13)
+/// while keeping one iteration's line search bounded (each backtrack is one cost evaluation).
+pub const MAX_BACKTRACKS: usize = 1000;
+
+/// Most Clarabel iterations of a fallback solve (`fallback.max_iterations`; default 200, a
+/// solve takes 20-60). A Clarabel solve cannot be stopped part-way (its stop flag is checked
+/// before and after each solve), so this bounds the wait for Ctrl-C during a fallback.
+pub const MAX_FALLBACK_ITERATIONS: u32 = 1000;
+
 /// The damped Newton iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -27,7 +50,8 @@ pub struct NewtonSettings {
     /// computed full step is still applied when it does not increase the cost (in the
     /// quadratic-convergence region it squares the error at the price of one cost evaluation).
     pub tolerance: f64,
-    /// Cap on Newton directions computed per solve. Default 100 (typical solves take 3-15).
+    /// Cap on Newton directions computed per solve, at most [`MAX_NEWTON_ITERATIONS`].
+    /// Default 100 (typical solves take 3-15).
     /// `0` makes Newton fail at once (status `MaxIterations`): with the fallback enabled every
     /// solve then goes to Clarabel, which is how tests exercise the fallback path.
     pub max_iterations: usize,
@@ -153,11 +177,19 @@ impl NqrSettings {
     /// Check every field; the error names it (`newton.tolerance`, `line_search.armijo`, ...).
     pub fn validate(&self) -> Result<()> {
         let n = &self.newton;
-        if !(n.tolerance.is_finite() && n.tolerance >= 0.0) {
+        let (t0, t1) = NEWTON_TOLERANCE_RANGE;
+        if !(n.tolerance >= t0 && n.tolerance <= t1) {
             return Err(invalid(
                 "newton.tolerance",
                 n.tolerance,
-                "a finite number >= 0",
+                &format!("a number in [{t0:e}, {t1}] (NEWTON_TOLERANCE_RANGE)"),
+            ));
+        }
+        if n.max_iterations > MAX_NEWTON_ITERATIONS {
+            return Err(invalid(
+                "newton.max_iterations",
+                n.max_iterations,
+                &format!("an integer in [0, {MAX_NEWTON_ITERATIONS}] (MAX_NEWTON_ITERATIONS)"),
             ));
         }
         let l = &self.line_search;
@@ -175,8 +207,12 @@ impl NqrSettings {
                 "a number in (0, 1)",
             ));
         }
-        if l.max_backtracks == 0 {
-            return Err(invalid("line_search.max_backtracks", 0, "an integer >= 1"));
+        if l.max_backtracks == 0 || l.max_backtracks > MAX_BACKTRACKS {
+            return Err(invalid(
+                "line_search.max_backtracks",
+                l.max_backtracks,
+                &format!("an integer in [1, {MAX_BACKTRACKS}] (MAX_BACKTRACKS)"),
+            ));
         }
         let f = &self.fallback;
         for (name, v) in [
@@ -188,8 +224,12 @@ impl NqrSettings {
                 return Err(invalid(name, v, "a finite number > 0"));
             }
         }
-        if f.max_iterations == 0 {
-            return Err(invalid("fallback.max_iterations", 0, "an integer >= 1"));
+        if f.max_iterations == 0 || f.max_iterations > MAX_FALLBACK_ITERATIONS {
+            return Err(invalid(
+                "fallback.max_iterations",
+                f.max_iterations,
+                &format!("an integer in [1, {MAX_FALLBACK_ITERATIONS}] (MAX_FALLBACK_ITERATIONS)"),
+            ));
         }
         Ok(())
     }

@@ -62,7 +62,8 @@ pub const SCALE_PASS_TOLERANCE: f64 = 1e-6;
 pub const MAX_SCALE_PASSES: u32 = 4;
 
 /// Solve from `x0`; on success `x`, `u`, `cop` hold Clarabel's trajectory (COPs recomputed
-/// from it) and the report is returned.
+/// from it) and the report is returned. `cancel` is checked before each Clarabel solve.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve(
     stage: &Stage<Dense>,
     cold: &Matrix2x4<f64>,
@@ -71,6 +72,7 @@ pub(crate) fn solve(
     x: &mut [Vector4<f64>],
     u: &mut [Vector2<f64>],
     cop: &mut [f64],
+    cancel: posture_core::Cancel<'_>,
 ) -> Result<ClarabelReport> {
     let p = stage.power.p;
     // σ_x and the first σ_c from the LQR rollout (into the output buffers, overwritten).
@@ -97,6 +99,7 @@ pub(crate) fn solve(
             ..*settings
         };
         for _ in 0..MAX_SCALE_PASSES {
+            cancel.check()?;
             passes += 1;
             // Any finite point will do for a scale, whatever Clarabel's status.
             let Ok((_, pass)) = solve_scaled(stage, &loose, x0, sx, sc, x, u) else {
@@ -119,6 +122,7 @@ pub(crate) fn solve(
     if p == 2 {
         sc = sx;
     }
+    cancel.check()?;
     passes += 1;
     let (accepted, mut rep) = solve_scaled(stage, settings, x0, sx, sc, x, u)?;
     if !accepted {

@@ -104,7 +104,7 @@ mod util;
 pub use care::solve_care;
 pub use dare::solve_dare;
 pub use fixed::solve_dare_fixed;
-pub use settings::RiccatiSettings;
+pub use settings::{RiccatiSettings, MAX_RICCATI_ITERATIONS};
 pub use solution::{spectral_radius, CareSolution, DareSolution, DareSolutionFixed};
 pub(crate) use util::check_shape;
 

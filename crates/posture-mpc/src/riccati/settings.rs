@@ -5,6 +5,13 @@ use serde::{Deserialize, Serialize};
 use super::util::invalid;
 use crate::error::Result;
 
+/// Most doubling steps of a Riccati solve (`[controller.riccati] max_iter`). Doubling converges
+/// quadratically, in `≈ log₂(log ε / log ρ)` steps: 16 for a closed-loop spectral radius
+/// `ρ = 0.999`, 1000 only for `ρ` within `1e-300` of 1. One step is a few `O(n³)` products of
+/// the (at most 500-dimensional) augmented system, so the cap bounds a design to seconds;
+/// `max_iter = 1e9` was accepted.
+pub const MAX_RICCATI_ITERATIONS: usize = 1000;
+
 /// Settings of the Riccati solvers (Clarabel.rs style: a plain struct with public fields, a
 /// documented [`Default`], chainable setters and [`RiccatiSettings::validate`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -18,7 +25,8 @@ pub struct RiccatiSettings {
     /// accepted. Default `1e-9`.
     pub stagnation_tol: f64,
     /// Maximum number of doubling steps. Quadratic convergence needs
-    /// `≈ log₂(log ε / log ρ)` steps (about 16 for `ρ = 0.999`). Default `100`.
+    /// `≈ log₂(log ε / log ρ)` steps (about 16 for `ρ = 0.999`). Default `100`, at most
+    /// [`MAX_RICCATI_ITERATIONS`].
     pub max_iter: usize,
     /// A converged (and Newton-polished) solution whose relative residual exceeds this is
     /// rejected with [`MpcError::NoConvergence`](crate::MpcError::NoConvergence). A safety net against garbage, whose
@@ -83,8 +91,12 @@ impl RiccatiSettings {
         if let Some(g) = self.cayley_shift {
             positive("riccati cayley_shift", g)?;
         }
-        if self.max_iter == 0 {
-            return Err(invalid("riccati max_iter", 0, "an integer >= 1"));
+        if self.max_iter == 0 || self.max_iter > MAX_RICCATI_ITERATIONS {
+            return Err(invalid(
+                "riccati max_iter",
+                self.max_iter,
+                &format!("an integer in [1, {MAX_RICCATI_ITERATIONS}] (MAX_RICCATI_ITERATIONS)"),
+            ));
         }
         Ok(())
     }

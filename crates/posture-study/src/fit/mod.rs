@@ -357,11 +357,8 @@ pub fn fit(
         }
     };
     let Some((best_values, best)) = state.best else {
-        return Err(StudyError::invalid(
-            "fit",
-            "interrupted",
-            "at least one completed evaluation",
-        ));
+        // Only an interruption ends the search before its first evaluation completes.
+        return Err(posture_core::Interrupted.into());
     };
     if best.stats.is_none() {
         return Err(StudyError::invalid(

@@ -14,7 +14,7 @@ use super::{
     ObjectiveTerms, FALL_PENALTY,
 };
 use crate::error::{Result, StudyError};
-use posture_sim::closed_loop::{run, Recorder, RunSummary, StepRecord};
+use posture_sim::closed_loop::{run_to_end, Recorder, RunSummary, StepRecord};
 use posture_sim::scenario::Scenario;
 
 /// One evaluation's outcome.
@@ -40,7 +40,9 @@ impl Recorder for CopOnly {
 
 /// Run `scenario` with seeds `seed, seed + 1, ..., + n - 1` on `pool`, keeping each run's
 /// summary and COP (the seed set of one evaluation, and of
-/// [`scenario_features`](super::scenario_features)).
+/// [`scenario_features`](super::scenario_features)). A run that `stop` ends early makes the
+/// whole set an [`ErrorKind::Interrupted`](posture_sim::ErrorKind::Interrupted) error: a
+/// truncated run is not data (its short COP was once reported as a bad recording).
 pub(crate) fn run_seeds(
     pool: &rayon::ThreadPool,
     scenario: &Scenario,
@@ -56,7 +58,7 @@ pub(crate) fn run_seeds(
                     ..scenario.clone()
                 };
                 let mut rec = CopOnly::default();
-                let summary = run(&sc, &mut rec, stop)?;
+                let summary = run_to_end(&sc, &mut rec, stop)?;
                 Ok((summary, rec.0))
             })
             .collect()
@@ -210,7 +212,11 @@ impl Search<'_> {
             Ok(e) => e,
             Err(err) => {
                 let mut st = self.state.lock().expect("fit state");
-                st.first_error.get_or_insert(err);
+                if err.kind() == posture_sim::ErrorKind::Interrupted {
+                    st.interrupted = true;
+                } else {
+                    st.first_error.get_or_insert(err);
+                }
                 return Err(EndSearch);
             }
         };

@@ -33,8 +33,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError};
 use crate::fit::RecordedTrial;
-use posture_sim::closed_loop::{run, NullRecorder, RunSummary};
+use posture_sim::closed_loop::{run_to_end, NullRecorder, RunSummary};
 use posture_sim::scenario::Scenario;
+use posture_sim::ErrorKind;
 
 pub use figure::{Figure, Panel, RefLine, Series, SeriesStyle};
 pub use stats::Estimate;
@@ -660,16 +661,27 @@ pub fn reproduce(
         let d = done.fetch_add(1, Ordering::Relaxed) + 1;
         progress(d, total);
     };
-    let runs = run_all(&study, settings.threads, &tick, stop)?;
     let interrupted = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+    // An error caused by the interruption (a run or a fit that `stop` ended) ends the study
+    // as interrupted, the report says so; any other error is the study's error.
+    let stopped = |e: &StudyError| e.kind() == ErrorKind::Interrupted && interrupted();
     let mut claims = Vec::new();
     let mut figures = Vec::new();
-    if !interrupted() {
+    let runs = match run_all(&study, settings.threads, &tick, stop) {
+        Ok(runs) => Some(runs),
+        Err(e) if stopped(&e) => None,
+        Err(e) => return Err(e),
+    };
+    if let Some(runs) = runs.filter(|_| !interrupted()) {
         for p in pending {
             if interrupted() {
                 break;
             }
-            let (claim, figs) = p(&ctx, &runs)?;
+            let (claim, figs) = match p(&ctx, &runs) {
+                Ok(c) => c,
+                Err(e) if stopped(&e) => break,
+                Err(e) => return Err(e),
+            };
             if settings.wants(&claim.id) {
                 claims.push(claim);
                 figures.extend(figs);
@@ -765,12 +777,13 @@ fn run_all(
             .scenarios
             .par_iter()
             .map(|(s, keep)| {
+                // A run that `stop` ends early is an interruption, never a short run.
                 let (summary, cop) = if *keep {
                     let mut rec = crate::fit::CopOnly::default();
-                    let summary = run(s, &mut rec, stop)?;
+                    let summary = run_to_end(s, &mut rec, stop)?;
                     (summary, Some(rec.0))
                 } else {
-                    (run(s, &mut NullRecorder, stop)?, None)
+                    (run_to_end(s, &mut NullRecorder, stop)?, None)
                 };
                 tick();
                 Ok(RunResult {
