@@ -136,3 +136,35 @@ fn unbounded_solver_settings_are_refused_before_the_run() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn ctrl_c_during_a_perturbation_sweep_exits_130_saying_nothing_was_written() {
+    let d = tmpdir("perturb-interrupt");
+    let figs = d.join("figs");
+    let mut args = os(&[
+        "perturb",
+        "--channel",
+        "ankle",
+        "--magnitudes",
+        "1,2,3",
+        "--seeds",
+        "2000",
+        "--controllers",
+        "lqr",
+        "--plot",
+    ]);
+    args.push(figs.clone().into());
+    let (code, err, took) = interrupted(&args, Duration::from_millis(1500));
+    assert_eq!(code, Some(130), "{err}");
+    assert!(
+        err.contains("perturb interrupted") && err.contains("nothing was written"),
+        "{err}"
+    );
+    assert!(took < Duration::from_secs(2), "exit {took:?} after SIGINT");
+    assert!(
+        !figs.exists(),
+        "an interrupted sweep wrote {}",
+        figs.display()
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

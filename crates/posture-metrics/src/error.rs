@@ -10,13 +10,18 @@ pub enum MetricsError {
     /// A parameter or sample is non-finite, out of range or inconsistent with another.
     #[error(transparent)]
     InvalidParameter(#[from] InvalidParameter),
+    /// A long computation (the SDF of a long record) was stopped by its
+    /// [`posture_core::Cancel`].
+    #[error(transparent)]
+    Interrupted(#[from] posture_core::Interrupted),
 }
 
 impl Classify for MetricsError {
-    /// Always [`ErrorKind::BadInput`].
+    /// [`ErrorKind::BadInput`], or [`ErrorKind::Interrupted`] for a stopped computation.
     fn kind(&self) -> ErrorKind {
         match self {
             Self::InvalidParameter(_) => ErrorKind::BadInput,
+            Self::Interrupted(e) => e.kind(),
         }
     }
 }
@@ -107,12 +112,16 @@ mod kind_tests {
     fn expected(e: &MetricsError) -> ErrorKind {
         match e {
             MetricsError::InvalidParameter(_) => ErrorKind::BadInput,
+            MetricsError::Interrupted(_) => ErrorKind::Interrupted,
         }
     }
 
     #[test]
     fn every_variant_has_its_kind() {
-        let every = [invalid("dt", 3e38, "x")];
+        let every = [
+            invalid("dt", 3e38, "x"),
+            MetricsError::Interrupted(posture_core::Interrupted),
+        ];
         for e in &every {
             assert_eq!(e.kind(), expected(e), "{e}");
             assert_eq!(e.is_bad_input(), expected(e) == ErrorKind::BadInput, "{e}");

@@ -63,7 +63,10 @@ pub use planar::{
 };
 pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use psd::{welch, Psd, WelchOptions};
-pub use sdf::{max_lag_for_record, stabilogram_diffusion, SdfCurve, DEFAULT_SDF_MAX_LAG_S};
+pub use sdf::{
+    max_lag_for_record, stabilogram_diffusion, stabilogram_diffusion_cancellable, SdfCurve,
+    DEFAULT_SDF_MAX_LAG_S,
+};
 pub use sdf_fit::{
     fit_sdf, fit_sdf_default, fit_sdf_regions, FittedLine, SdfFit, SdfFitOptions, SdfRegions,
     CDL_LONG_MAX_S, CDL_LONG_MIN_S, CDL_SHORT_MAX_S, DEFAULT_MIN_POINTS_PER_REGION,

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, check_series, invalid, whole_steps, Result};
 use crate::MM_PER_M;
+use posture_core::Cancel;
 
 /// Default largest SDF lag, s (the first paper plots `Δt` from 0 to 10 s).
 pub const DEFAULT_SDF_MAX_LAG_S: f64 = 10.0;
@@ -51,6 +52,18 @@ pub struct SdfCurve {
 /// finite, less than one `dt`, or longer than the record, `(N - 1) dt`) or `cop` (fewer than 2
 /// samples, or `cop[i]` non-finite).
 pub fn stabilogram_diffusion(cop_m: &[f64], dt_s: f64, max_lag_s: f64) -> Result<SdfCurve> {
+    stabilogram_diffusion_cancellable(cop_m, dt_s, max_lag_s, Cancel::NEVER)
+}
+
+/// [`stabilogram_diffusion`] that `cancel` stops: it is checked every `CANCEL_LAGS` lags of
+/// each block of `SDF_BLOCK` samples, so a long record stops within milliseconds, with
+/// [`crate::MetricsError::Interrupted`]. The curve is the same, bit for bit.
+pub fn stabilogram_diffusion_cancellable(
+    cop_m: &[f64],
+    dt_s: f64,
+    max_lag_s: f64,
+    cancel: Cancel<'_>,
+) -> Result<SdfCurve> {
     check_positive("dt", dt_s, "s")?;
     check_series("cop", cop_m, 2, "COP position in m")?;
     if !max_lag_s.is_finite() {
@@ -66,7 +79,7 @@ pub fn stabilogram_diffusion(cop_m: &[f64], dt_s: f64, max_lag_s: f64) -> Result
         return Err(invalid("max_lag", max_lag_s, valid()));
     }
     let max_lag = steps as usize;
-    let sums = squared_increment_sums(cop_m, max_lag);
+    let sums = squared_increment_sums(cop_m, max_lag, cancel)?;
     let scale = MM_PER_M * MM_PER_M;
     let msd_mm2 = sums
         .iter()
@@ -85,13 +98,16 @@ pub fn stabilogram_diffusion(cop_m: &[f64], dt_s: f64, max_lag_s: f64) -> Result
 
 /// `sums[m] = sum_{k=0}^{N-m-1} (x_{k+m} - x_k)^2` for `m = 0 ..= max_lag` (`sums[0] = 0`).
 /// Requires `1 <= max_lag <= x.len() - 1` (checked by the caller).
-fn squared_increment_sums(x: &[f64], max_lag: usize) -> Vec<f64> {
+fn squared_increment_sums(x: &[f64], max_lag: usize, cancel: Cancel<'_>) -> Result<Vec<f64>> {
     let n = x.len();
     let mut sums = vec![0.0; max_lag + 1];
     let mut t0 = 0;
     while t0 < n {
         let t1 = (t0 + SDF_BLOCK).min(n);
         for (m, s) in sums.iter_mut().enumerate().skip(1) {
+            if m % CANCEL_LAGS == 1 {
+                cancel.check()?;
+            }
             // Pairs (k, k + m) with k in [t0, min(t1, n - m)).
             let end = t1.min(n - m);
             if end <= t0 {
@@ -101,8 +117,12 @@ fn squared_increment_sums(x: &[f64], max_lag: usize) -> Vec<f64> {
         }
         t0 = t1;
     }
-    sums
+    Ok(sums)
 }
+
+/// The SDF checks its [`Cancel`] once per this many lags of a block (`SDF_BLOCK` samples):
+/// at most `SDF_BLOCK x CANCEL_LAGS` squared differences, well under a millisecond, apart.
+const CANCEL_LAGS: usize = 1024;
 
 /// `sum_i (b_i - a_i)^2` with eight independent partial sums (vectorisable, and more accurate
 /// than one running sum). `a` and `b` have equal lengths.

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use numpy::{AllowTypeChange, PyArrayLike1};
 use posture_io::forceplate::{
-    analyze_recording, detect_format, read_bds, read_c3d, read_table, CopColumns, CopRecording,
-    Delimiter, FileFormat, ForcePlateError, LengthUnit, RateSource, TableOptions,
+    analyze_recording_cancellable, detect_format, read_bds, read_c3d, read_table, CopColumns,
+    CopRecording, Delimiter, FileFormat, ForcePlateError, LengthUnit, RateSource, TableOptions,
 };
 use pyo3::prelude::*;
 
@@ -170,8 +170,9 @@ pub fn analyze<'py>(
         };
         CopRecording::new("<arrays>", rate, series(&ap), series(&ml)).map_err(io_err)?
     };
-    let a = py
-        .allow_threads(|| analyze_recording(&rec))
-        .map_err(io_err)?;
+    let a = crate::interrupt::run_interruptible(py, |stop| {
+        analyze_recording_cancellable(&rec, posture_core::Cancel::new(stop))
+    })?
+    .map_err(io_err)?;
     to_py(py, &a)
 }

@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{count, series, to_py};
 use crate::errors::metrics_err;
+use crate::interrupt::run_interruptible;
 
 /// Sway norms and energy of one joint (the first paper's Table III-IV metrics).
 ///
@@ -77,7 +78,7 @@ type SdfArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 /// Raises:
 ///     ValueError: bad ``dt``, ``max_lag`` or ``cop`` (the message names which).
 ///
-/// Releases the GIL while it computes.
+/// Releases the GIL while it computes; Ctrl-C stops it within about 50 ms (KeyboardInterrupt).
 #[pyfunction]
 #[pyo3(signature = (cop_m, dt, max_lag = 10.0))]
 pub fn sdf<'py>(
@@ -87,9 +88,10 @@ pub fn sdf<'py>(
     max_lag: f64,
 ) -> PyResult<SdfArrays<'py>> {
     let c = series(&cop_m);
-    let curve = py
-        .allow_threads(|| metrics::stabilogram_diffusion(&c, dt, max_lag))
-        .map_err(metrics_err)?;
+    let curve = run_interruptible(py, |stop| {
+        metrics::stabilogram_diffusion_cancellable(&c, dt, max_lag, posture_core::Cancel::new(stop))
+    })?
+    .map_err(metrics_err)?;
     Ok((
         PyArray1::from_vec(py, curve.lags_s),
         PyArray1::from_vec(py, curve.msd_mm2),

@@ -1,13 +1,14 @@
 //! Perturbations from Python (`Scenario(perturbations=[...])`) and `posture.perturb_sweep`.
 
 use numpy::PyArray1;
-use posture_sim::sweep::{run_sweep, SweepSpec};
+use posture_sim::sweep::{run_sweep_until, SweepSpec};
 use posture_sim::{ControllerKind, Perturbation};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{count, to_py};
 use crate::errors::{invalid, sim_err};
+use crate::interrupt::run_interruptible;
 use crate::scenario::{scenario_arg, PyScenario};
 
 /// One perturbation from a string `CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]` or a
@@ -155,9 +156,11 @@ pub fn perturb_sweep<'py>(
     base.timing.duration_s = run_duration.unwrap_or(start + duration + window);
     base.perturbation.clear();
     base.validate().map_err(sim_err)?;
-    let r = py
-        .allow_threads(|| run_sweep(&base, &spec, threads, false, &|| {}))
-        .map_err(sim_err)?;
+    // Ctrl-C stops the runs within a step (the KeyboardInterrupt is raised within a poll).
+    let r = run_interruptible(py, |stop| {
+        run_sweep_until(&base, &spec, threads, false, &|| {}, Some(stop))
+    })?
+    .map_err(sim_err)?;
     let d = PyDict::new(py);
     let col = |f: &dyn Fn(&posture_sim::sweep::SweepRow) -> f64| {
         PyArray1::from_vec(py, r.rows.iter().map(f).collect())

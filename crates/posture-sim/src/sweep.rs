@@ -14,7 +14,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{run, simulate, NullRecorder};
+use std::sync::atomic::AtomicBool;
+
+use crate::closed_loop::{run_to_end, NullRecorder};
 use crate::error::{Result, SimError};
 use crate::perturbation::{Perturbation, PerturbationChannel, PerturbationKind};
 use crate::scenario::{ControllerKind, Scenario};
@@ -160,7 +162,23 @@ pub fn run_sweep(
     traces: bool,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult> {
+    run_sweep_until(base, spec, threads, traces, progress, None)
+}
+
+/// [`run_sweep`] that `stop` (a Ctrl-C handler's flag, Python's signal check) ends: every run
+/// in progress stops within a step (a Newton iteration for the NQR), the runs not started are
+/// skipped, and the sweep is [`SimError::Interrupted`](crate::SimError::Interrupted), never a
+/// table of truncated runs.
+pub fn run_sweep_until(
+    base: &Scenario,
+    spec: &SweepSpec,
+    threads: usize,
+    traces: bool,
+    progress: &(dyn Fn() + Sync),
+    stop: Option<&AtomicBool>,
+) -> Result<SweepResult> {
     use rayon::prelude::*;
+    let cancel = posture_core::Cancel::from_option(stop);
     base.validate()?;
     spec.validate(base.timing.dt_s)?;
     let pool = crate::thread_pool(threads)?;
@@ -183,10 +201,12 @@ pub fn run_sweep(
                                 seed: sc.seed.wrapping_add(i),
                                 ..sc.clone()
                             };
+                            cancel.check()?;
                             let out = if i == 0 && traces {
-                                simulate(&s).map(|(sum, t)| (sum, Some(t)))
+                                let mut t = crate::Trajectory::default();
+                                run_to_end(&s, &mut t, stop).map(|sum| (sum, Some(t)))
                             } else {
-                                run(&s, &mut NullRecorder, None).map(|sum| (sum, None))
+                                run_to_end(&s, &mut NullRecorder, stop).map(|sum| (sum, None))
                             };
                             progress();
                             out

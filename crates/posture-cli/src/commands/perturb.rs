@@ -6,12 +6,12 @@ use std::fmt::Write as _;
 use clap::{ArgMatches, Args, FromArgMatches};
 use posture_io::figures::sweep::render_sweep;
 use posture_io::figures::Staged;
-use posture_sim::sweep::{run_sweep, SweepResult, SweepSpec};
+use posture_sim::sweep::{run_sweep_until, SweepResult, SweepSpec};
 use posture_sim::{ControllerKind, PerturbationChannel, PerturbationKind, Scenario};
 use serde_json::json;
 
 use crate::args::SimulateArgs;
-use crate::InputError;
+use crate::{Cancelled, InputError};
 
 /// Examples of `perturb --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -207,7 +207,18 @@ pub fn run(a: &PerturbArgs) -> anyhow::Result<()> {
             b.inc(1);
         }
     };
-    let result = run_sweep(&scenario, &spec, a.sim.threads, a.sim.plot.is_some(), &tick)?;
+    let stop = super::simulate::install_stop_handler()?;
+    let traces = a.sim.plot.is_some();
+    let result = match run_sweep_until(&scenario, &spec, a.sim.threads, traces, &tick, Some(stop)) {
+        Ok(r) => r,
+        Err(e) if e.kind() == posture_core::ErrorKind::Interrupted => {
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            return Err(Cancelled("perturb interrupted; nothing was written".into()).into());
+        }
+        Err(e) => return Err(e.into()),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

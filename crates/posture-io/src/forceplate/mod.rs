@@ -157,6 +157,16 @@ pub struct SdfSummary {
 /// # Errors
 /// [`ForcePlateError::Metrics`] if a metric rejects the record.
 pub fn analyze_recording(rec: &CopRecording) -> Result<TrialAnalysis> {
+    analyze_recording_cancellable(rec, posture_core::Cancel::NEVER)
+}
+
+/// [`analyze_recording`] that `cancel` stops (the SDF, its long part, checks it every few
+/// milliseconds; the other metrics are linear in the length): a stopped analysis is an
+/// [`posture_core::ErrorKind::Interrupted`] error. The analysis is the same, bit for bit.
+pub fn analyze_recording_cancellable(
+    rec: &CopRecording,
+    cancel: posture_core::Cancel<'_>,
+) -> Result<TrialAnalysis> {
     let err = |source| ForcePlateError::Metrics {
         path: rec.source.clone(),
         source,
@@ -164,7 +174,12 @@ pub fn analyze_recording(rec: &CopRecording) -> Result<TrialAnalysis> {
     let cop =
         posture_metrics::planar_cop_metrics(&rec.ap_m, &rec.ml_m, rec.rate_hz).map_err(err)?;
     let ap = posture_metrics::cop_axis_metrics(&rec.ap_m, rec.rate_hz).map_err(err)?;
-    let sdf_ap = recording_sdf(rec).1.map(|f| SdfSummary {
+    cancel.check().map_err(|i| err(i.into()))?;
+    let (curve, fit) = recording_sdf_cancellable(rec, cancel);
+    if curve.is_none() {
+        cancel.check().map_err(|i| err(i.into()))?;
+    }
+    let sdf_ap = fit.map(|f| SdfSummary {
         critical_time_s: f.critical_time_s,
         critical_msd_mm2: f.critical_msd_mm2,
         d_short_mm2_s: f.d_short_mm2_s,
@@ -191,9 +206,21 @@ pub fn recording_sdf(
     Option<posture_metrics::SdfCurve>,
     Option<posture_metrics::SdfFit>,
 ) {
+    recording_sdf_cancellable(rec, posture_core::Cancel::NEVER)
+}
+
+/// [`recording_sdf`] that `cancel` stops (then without a curve).
+fn recording_sdf_cancellable(
+    rec: &CopRecording,
+    cancel: posture_core::Cancel<'_>,
+) -> (
+    Option<posture_metrics::SdfCurve>,
+    Option<posture_metrics::SdfFit>,
+) {
     let dt = 1.0 / rec.rate_hz;
     let max_lag = posture_metrics::max_lag_for_record(rec.len() as f64 * dt);
-    let curve = posture_metrics::stabilogram_diffusion(&rec.ap_m, dt, max_lag).ok();
+    let curve =
+        posture_metrics::stabilogram_diffusion_cancellable(&rec.ap_m, dt, max_lag, cancel).ok();
     let fit = curve
         .as_ref()
         .and_then(|c| posture_metrics::fit_sdf_default(c).ok());
