@@ -40,6 +40,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn name_of(e: MetricsError) -> String {
     match e {
         MetricsError::InvalidParameter(posture_metrics::InvalidParameter { name, .. }) => name,
+        other => panic!("expected an invalid parameter, got {other:?}"),
     }
 }
 

@@ -24,6 +24,7 @@ fn param(e: MetricsError) -> (String, String, String) {
             value,
             valid,
         }) => (name, value, valid),
+        other => panic!("expected an invalid parameter, got {other:?}"),
     }
 }
 
