@@ -12,6 +12,7 @@
 
 mod args;
 mod body_arg;
+mod cell;
 mod commands;
 mod console;
 mod exit;

@@ -109,9 +109,16 @@ pub fn mean_frequency_hz(cop_m: &[f64], rate_hz: f64) -> Result<f64> {
     Ok(cop_psd(cop_m, rate_hz)?.mean_frequency_hz())
 }
 
-/// Welch's PSD of a COP axis with the default segmentation, m²/Hz (names errors `cop`).
+/// Welch's PSD of a COP axis with the default segmentation, m²/Hz (names errors `cop`). A
+/// constant series has no power: its density is exactly 0 (the segment detrend of a constant
+/// that is not a binary fraction, such as 0.01 m, leaves rounding residue of about 1e-18 m,
+/// whose "mean frequency" would be a number without meaning), so its mean frequency is NaN.
 pub(crate) fn cop_psd(cop_m: &[f64], rate_hz: f64) -> Result<Psd> {
     check_positive("rate", rate_hz, "Hz")?;
     check_series("cop", cop_m, 3, "COP position in m")?;
-    welch(cop_m, rate_hz, &WelchOptions::default())
+    let mut psd = welch(cop_m, rate_hz, &WelchOptions::default())?;
+    if cop_m.iter().all(|v| *v == cop_m[0]) {
+        psd.density.iter_mut().for_each(|d| *d = 0.0);
+    }
+    Ok(psd)
 }

@@ -38,6 +38,7 @@ pub fn run_ensemble_until(
     stop: Option<&AtomicBool>,
 ) -> Result<Vec<RunSummary>> {
     crate::limits::check_seeds("seeds", n as u64)?;
+    crate::limits::check_seed_range("seed", scenario.seed, n as u64)?;
     crate::limits::check_threads("threads", threads as u64)?;
     scenario.validate()?;
     let scenarios: Vec<Scenario> = (0..n as u64)
@@ -188,7 +189,9 @@ pub struct EnsembleStats {
     pub sdf_runs: usize,
     /// Mean of each metric.
     pub mean: EnsembleMetrics,
-    /// Sample standard deviation of each metric (divisor `n - 1`; 0 for one run).
+    /// Sample standard deviation of each metric (divisor `n - 1`). Undefined (NaN; `null` in
+    /// JSON, `n/a` in the CLI's table) for one run, and for the SDF with fewer than two fits:
+    /// one seed says nothing about the spread over seeds.
     pub std: EnsembleMetrics,
 }
 
@@ -219,15 +222,15 @@ pub struct SdfStats {
     pub d_long_mm2_s: f64,
 }
 
-/// Mean and sample standard deviation of `xs` (divisor `n - 1`; std 0 for one value; both
-/// NaN for none).
+/// Mean and sample standard deviation of `xs` (divisor `n - 1`; std NaN, undefined, for one
+/// value; both NaN for none).
 fn mean_std(xs: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     let n = xs.clone().count() as f64;
     let mean = xs.clone().sum::<f64>() / n;
     let var = if n > 1.0 {
         xs.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
     } else {
-        0.0
+        f64::NAN
     };
     (mean, var.sqrt())
 }

@@ -78,6 +78,24 @@ pub fn check_seeds(name: &str, n: u64) -> Result<usize> {
     Ok(n as usize)
 }
 
+/// The seeds `seed, seed + 1, ..., seed + n - 1` of an ensemble of `n` runs must all be
+/// distinct `u64`s: `seed + n - 1 <= u64::MAX` (otherwise the seeds would wrap from
+/// `2^64 - 1` to 0 and repeat another ensemble's). The error names `name` (the base seed)
+/// and the valid range for this `n`.
+pub fn check_seed_range(name: &str, seed: u64, n: u64) -> Result<()> {
+    let last = u64::MAX - n.saturating_sub(1);
+    if seed > last {
+        return Err(SimError::invalid(
+            name,
+            seed,
+            format!(
+                "an integer in [0, {last}] with {n} seeds (seed + seeds - 1 must not pass 2^64 - 1)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// A thread count (parameter `name`) must lie in `[0, MAX_THREADS]` (0: one per core).
 pub fn check_threads(name: &str, n: u64) -> Result<usize> {
     if n > MAX_THREADS as u64 {
@@ -241,6 +259,9 @@ mod tests {
         assert_eq!(check_seeds("seeds", MAX_SEEDS as u64).unwrap(), MAX_SEEDS);
         assert!(check_seeds("seeds", MAX_SEEDS as u64 + 1).is_err());
         assert!(check_seeds("seeds", u64::MAX).is_err());
+        assert!(check_seed_range("seed", u64::MAX, 1).is_ok());
+        assert!(check_seed_range("seed", u64::MAX - 1, 2).is_ok());
+        assert!(check_seed_range("seed", u64::MAX, 2).is_err());
         assert_eq!(check_threads("threads", 0).unwrap(), 0);
         assert!(check_threads("threads", MAX_THREADS as u64 + 1).is_err());
         assert!(check_state("x0", &[0.99, -0.99, 9.9, -9.9]).is_ok());

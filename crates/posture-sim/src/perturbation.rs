@@ -40,6 +40,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
+use posture_model::Num;
 
 /// Times within this fraction of `dt` of a window's bound count as on the bound.
 pub const TIME_TOLERANCE_DT: f64 = 1e-9;
@@ -294,10 +295,25 @@ pub fn values_at(perturbations: &[Perturbation], t_s: f64, dt_s: f64) -> Perturb
     v
 }
 
-/// Check every perturbation of a scenario (`perturbation[i]`) against `dt_s`.
-pub fn validate_all(perturbations: &[Perturbation], dt_s: f64) -> Result<()> {
+/// Check every perturbation of a scenario (`perturbation[i]`) against `dt_s` and the run's
+/// duration `duration_s` (s): each must start at least one step before the run ends
+/// (`start_s + dt <= duration_s`), or the run never applies it and its response (a peak of
+/// 0 deg with an undefined hip/ankle ratio) would be presented as a result.
+pub fn validate_all(perturbations: &[Perturbation], dt_s: f64, duration_s: f64) -> Result<()> {
     for (i, p) in perturbations.iter().enumerate() {
         p.validate_with_dt(&format!("perturbation[{i}]"), dt_s)?;
+        if p.start_s + dt_s > duration_s * (1.0 + TIME_TOLERANCE_DT) + TIME_TOLERANCE_DT * dt_s {
+            return Err(SimError::invalid(
+                format!("perturbation[{i}].start_s (--perturb)"),
+                Num(p.start_s),
+                format!(
+                    "a start at least one step before the run ends: at most timing.duration_s - dt = {} s \
+                     (a perturbation that starts after the run has no response; a longer \
+                     --duration / --run-duration or an earlier start)",
+                    Num(duration_s - dt_s)
+                ),
+            ));
+        }
     }
     Ok(())
 }

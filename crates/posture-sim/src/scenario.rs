@@ -592,7 +592,7 @@ impl Scenario {
         c.nqr.validate()?;
         c.riccati.validate()?;
         crate::lqg::validate(self)?;
-        crate::perturbation::validate_all(&self.perturbation, dt)?;
+        crate::perturbation::validate_all(&self.perturbation, dt, t.duration_s)?;
         Ok(())
     }
 

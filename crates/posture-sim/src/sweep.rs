@@ -163,6 +163,7 @@ pub fn run_sweep(
     use rayon::prelude::*;
     base.validate()?;
     spec.validate(base.timing.dt_s)?;
+    crate::limits::check_seed_range("seed", base.seed, spec.seeds as u64)?;
     let pool = crate::thread_pool(threads)?;
     let magnitudes = spec.ordered_magnitudes();
     let per_controller: Vec<Result<(Vec<SweepRow>, Vec<SweepTrace>)>> = pool.install(|| {

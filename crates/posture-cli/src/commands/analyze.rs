@@ -1,6 +1,7 @@
 //! `posture-cli analyze`: posturography of force-plate recordings (no numerics here: the
 //! readers are posture-io's, the metrics posture-metrics').
 
+use crate::cell::Fixed;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -239,15 +240,26 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
                 .unwrap_or_else(|| t.file.clone());
             let sdf = match t.sdf_ap {
                 Some(s) => format!(
-                    "{:>6.2} {:>9.3} {:>8.3} {:>8.3}",
-                    s.critical_time_s, s.critical_msd_mm2, s.d_short_mm2_s, s.d_long_mm2_s
+                    "{:>6} {:>9} {:>8} {:>8}",
+                    Fixed(s.critical_time_s, 2),
+                    Fixed(s.critical_msd_mm2, 3),
+                    Fixed(s.d_short_mm2_s, 3),
+                    Fixed(s.d_long_mm2_s, 3)
                 ),
                 None => format!("{:>6} {:>9} {:>8} {:>8}", "-", "-", "-", "-"),
             };
             crate::outln!(
-                "{:<28} {:>6} {:>7.2} {:>9.4} {:>9.4} {:>8.4} | {:>7.3} {:>8.3} {:>9.3} {:>8.4} | {sdf}",
-                name, t.n, t.rate_hz, t.cop.area_cm2, t.cop.mean_speed_cm_s, t.cop.mean_freq_hz,
-                t.ap.rms_mm, t.ap.range_mm, t.ap.mean_speed_mm_s, t.ap.mean_freq_hz
+                "{:<28} {:>6} {:>7} {:>9} {:>9} {:>8} | {:>7} {:>8} {:>9} {:>8} | {sdf}",
+                name,
+                t.n,
+                Fixed(t.rate_hz, 2),
+                Fixed(t.cop.area_cm2, 4),
+                Fixed(t.cop.mean_speed_cm_s, 4),
+                Fixed(t.cop.mean_freq_hz, 4),
+                Fixed(t.ap.rms_mm, 3),
+                Fixed(t.ap.range_mm, 3),
+                Fixed(t.ap.mean_speed_mm_s, 3),
+                Fixed(t.ap.mean_freq_hz, 4)
             );
         }
     }

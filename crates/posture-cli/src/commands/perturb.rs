@@ -1,6 +1,7 @@
 //! `posture-cli perturb`: a perturbation-magnitude sweep over controllers (the sweep itself is
 //! `posture_sim::sweep`), its strategy table, JSON and figures.
 
+use crate::cell::Fixed;
 use std::fmt::Write as _;
 
 use clap::{ArgMatches, Args, FromArgMatches};
@@ -323,14 +324,14 @@ fn table(scenario: &Scenario, spec: &SweepSpec, r: &SweepResult) -> String {
             .map_or_else(|| "-".to_string(), |s| format!("{s:.2}"));
         let _ = writeln!(
             o,
-            "  {:>10} {:<10} {:>12.4} {:>12.4} {:>11.3} {:>10.4} {:>9.3} {:>9}  {}",
+            "  {:>10} {:<10} {:>12} {:>12} {:>11} {:>10} {:>9} {:>9}  {}",
             row.magnitude,
             row.controller,
-            row.peak_ankle_deg,
-            row.peak_hip_deg,
-            row.peak_cop_mm,
-            row.hip_ankle_ratio,
-            row.time_to_peak_ankle_s,
+            Fixed(row.peak_ankle_deg, 4),
+            Fixed(row.peak_hip_deg, 4),
+            Fixed(row.peak_cop_mm, 3),
+            Fixed(row.hip_ankle_ratio, 4),
+            Fixed(row.time_to_peak_ankle_s, 3),
             settle,
             fell
         );

@@ -1,5 +1,6 @@
 //! `posture-cli simulate`.
 
+use crate::cell::Fixed;
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -266,27 +267,39 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
     for (n, j) in [("ankle", &s.metrics.ankle), ("hip", &s.metrics.hip)] {
         let _ = writeln!(
             o,
-            "  {:<6} {:>12.4} {:>12.4} {:>12.4} {:>10.4} {:>11.4}",
-            n, j.mean_abs_deg, j.l2_over_n_deg, j.max_abs_deg, j.rms_deg, j.energy_j
+            "  {:<6} {:>12} {:>12} {:>12} {:>10} {:>11}",
+            n,
+            Fixed(j.mean_abs_deg, 4),
+            Fixed(j.l2_over_n_deg, 4),
+            Fixed(j.max_abs_deg, 4),
+            Fixed(j.rms_deg, 4),
+            Fixed(j.energy_j, 4)
         );
     }
     let c = &s.metrics.cop;
     let _ = writeln!(
         o,
-        "  COP    AP rms {:.3} mm, range {:.3} mm, mean speed {:.3} mm/s, mean frequency {:.3} Hz",
-        c.rms_mm, c.range_mm, c.mean_speed_mm_s, c.mean_freq_hz
+        "  COP    AP rms {} mm, range {} mm, mean speed {} mm/s, mean frequency {} Hz",
+        Fixed(c.rms_mm, 3),
+        Fixed(c.range_mm, 3),
+        Fixed(c.mean_speed_mm_s, 3),
+        Fixed(c.mean_freq_hz, 3)
     );
     let _ = writeln!(
         o,
-        "  SD     ankle {:.4} deg, hip {:.4} deg (about the mean)",
-        s.metrics.ankle.sd_deg, s.metrics.hip.sd_deg
+        "  SD     ankle {} deg, hip {} deg (about the mean)",
+        Fixed(s.metrics.ankle.sd_deg, 4),
+        Fixed(s.metrics.hip.sd_deg, 4)
     );
     match &s.metrics.sdf {
         Some(f) => {
             let _ = writeln!(
                 o,
-                "  SDF    critical point {:.3} s, {:.4} mm^2; diffusion D_short {:.4} mm^2/s, D_long {:.4} mm^2/s",
-                f.critical_time_s, f.critical_msd_mm2, f.d_short_mm2_s, f.d_long_mm2_s
+                "  SDF    critical point {} s, {} mm^2; diffusion D_short {} mm^2/s, D_long {} mm^2/s",
+                Fixed(f.critical_time_s, 3),
+                Fixed(f.critical_msd_mm2, 4),
+                Fixed(f.d_short_mm2_s, 4),
+                Fixed(f.d_long_mm2_s, 4)
             );
         }
         None => {
@@ -364,14 +377,14 @@ fn table(sc: &Scenario, s: &RunSummary) -> String {
             );
             let _ = writeln!(
                 o,
-                "  {}: ankle {:.4} deg at +{:.2} s, hip {:.4} deg at +{:.2} s, COP {:.2} mm, hip/ankle {:.3}, {settle}",
+                "  {}: ankle {} deg at +{} s, hip {} deg at +{} s, COP {} mm, hip/ankle {}, {settle}",
                 r.perturbation,
-                r.peak_ankle_deg,
-                r.time_to_peak_ankle_s,
-                r.peak_hip_deg,
-                r.time_to_peak_hip_s,
-                r.peak_cop_mm,
-                r.hip_ankle_ratio
+                Fixed(r.peak_ankle_deg, 4),
+                Fixed(r.time_to_peak_ankle_s, 2),
+                Fixed(r.peak_hip_deg, 4),
+                Fixed(r.time_to_peak_hip_s, 2),
+                Fixed(r.peak_cop_mm, 2),
+                Fixed(r.hip_ankle_ratio, 3)
             );
         }
     }
@@ -400,7 +413,7 @@ fn ensemble_table(sc: &Scenario, runs: &[RunSummary], st: &EnsembleStats) -> Str
     let _ = writeln!(o, "Scenario: {}", scenario_line(sc));
     let _ = writeln!(
         o,
-        "Ensemble of {} seeds ({} fell); mean +- sample std",
+        "Ensemble of {} seeds ({} fell); mean +- sample std (n/a: undefined, e.g. the std of one seed)",
         runs.len(),
         st.fell
     );
@@ -419,7 +432,7 @@ fn ensemble_table(sc: &Scenario, runs: &[RunSummary], st: &EnsembleStats) -> Str
         "joint", "(1/N)|phi|1 deg", "(1/N)|phi|2 deg", "|phi|inf deg", "energy J"
     );
     for (name, jm, js) in [("ankle", &m.ankle, &s.ankle), ("hip", &m.hip, &s.hip)] {
-        let cell = |a: f64, b: f64| format!("{a:.4} +- {b:.4}");
+        let cell = |a: f64, b: f64| format!("{} +- {}", Fixed(a, 4), Fixed(b, 4));
         let _ = writeln!(
             o,
             "  {:<6} {:>20} {:>20} {:>20} {:>20}",
@@ -432,21 +445,33 @@ fn ensemble_table(sc: &Scenario, runs: &[RunSummary], st: &EnsembleStats) -> Str
     }
     let _ = writeln!(
         o,
-        "  COP mean speed {:.3} +- {:.3} mm/s, mean frequency {:.3} +- {:.3} Hz",
-        m.cop.mean_speed_mm_s, s.cop.mean_speed_mm_s, m.cop.mean_freq_hz, s.cop.mean_freq_hz
+        "  COP mean speed {} +- {} mm/s, mean frequency {} +- {} Hz",
+        Fixed(m.cop.mean_speed_mm_s, 3),
+        Fixed(s.cop.mean_speed_mm_s, 3),
+        Fixed(m.cop.mean_freq_hz, 3),
+        Fixed(s.cop.mean_freq_hz, 3)
     );
     let _ = writeln!(
         o,
-        "  COP rms {:.3} +- {:.3} mm, range {:.3} +- {:.3} mm",
-        m.cop.rms_mm, s.cop.rms_mm, m.cop.range_mm, s.cop.range_mm
+        "  COP rms {} +- {} mm, range {} +- {} mm",
+        Fixed(m.cop.rms_mm, 3),
+        Fixed(s.cop.rms_mm, 3),
+        Fixed(m.cop.range_mm, 3),
+        Fixed(s.cop.range_mm, 3)
     );
     match (&m.sdf, &s.sdf) {
         (Some(fm), Some(fs)) => {
             let _ = writeln!(
                 o,
-                "  SDF critical time {:.3} +- {:.3} s, D_short {:.4} +- {:.4}, D_long {:.4} +- {:.4} mm^2/s ({} of {} runs have a fit)",
-                fm.critical_time_s, fs.critical_time_s, fm.d_short_mm2_s, fs.d_short_mm2_s,
-                fm.d_long_mm2_s, fs.d_long_mm2_s, st.sdf_runs, st.runs
+                "  SDF critical time {} +- {} s, D_short {} +- {}, D_long {} +- {} mm^2/s ({} of {} runs have a fit)",
+                Fixed(fm.critical_time_s, 3),
+                Fixed(fs.critical_time_s, 3),
+                Fixed(fm.d_short_mm2_s, 4),
+                Fixed(fs.d_short_mm2_s, 4),
+                Fixed(fm.d_long_mm2_s, 4),
+                Fixed(fs.d_long_mm2_s, 4),
+                st.sdf_runs,
+                st.runs
             );
         }
         _ => {

@@ -260,6 +260,7 @@ pub fn scenario_features(
     lowpass_hz: Option<f64>,
 ) -> Result<(FeatureStats, JointSds, usize)> {
     posture_sim::limits::check_seeds("seeds", seeds as u64)?;
+    posture_sim::limits::check_seed_range("seed", scenario.seed, seeds as u64)?;
     posture_sim::limits::check_threads("threads", threads as u64)?;
     scenario.validate()?;
     let runs = run_seeds(&posture_sim::thread_pool(threads)?, scenario, seeds, None)?;

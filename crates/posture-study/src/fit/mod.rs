@@ -189,6 +189,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
         ));
     }
     posture_sim::limits::check_seeds("seeds", settings.seeds as u64)?;
+    posture_sim::limits::check_seed_range("seed", base.seed, settings.seeds as u64)?;
     posture_sim::limits::check_threads("threads", settings.threads as u64)?;
     if !(1..=MAX_BUDGET).contains(&settings.budget) {
         return Err(StudyError::invalid(
@@ -238,6 +239,22 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
     }
     let rate = 1.0 / base.timing.dt_s;
     for t in trials {
+        // The distance compares log ratios of the AP RMS, mean speed and SDF: all three are 0
+        // for a motionless recording, and its distance infinite at every parameter set.
+        let first = t.ap_m.first().copied().unwrap_or(0.0);
+        if t.ap_m.iter().all(|v| *v == first) {
+            return Err(StudyError::invalid(
+                "recording",
+                t.name.escape_debug(),
+                format!(
+                    "a recording whose AP COP varies: all {} of its samples are {} m (a \
+                     motionless recording has no sway to fit: its RMS, mean speed and SDF are \
+                     0, so the distance would be infinite at every parameter set)",
+                    t.ap_m.len(),
+                    posture_model::Num(first)
+                ),
+            ));
+        }
         if (t.rate_hz - rate).abs() > 1e-6 * rate {
             return Err(StudyError::invalid(
                 "recording rate",

@@ -1,0 +1,34 @@
+"""Issue 32, classes 8 and 9 in Python: no meaningless result is returned as a result, and
+values that would fail later as a solver failure are ValueErrors naming the setting."""
+
+import math
+
+import numpy as np
+import pytest
+
+import posture
+
+
+def test_a_motionless_recording_is_not_fitted():
+    still = (np.full(2000, 0.01), 100.0)
+    with pytest.raises(ValueError, match="motionless"):
+        posture.fit([still], posture.Scenario(dt=0.01), seeds=1, budget=2)
+
+
+def test_a_perturbation_after_the_run_is_refused():
+    with pytest.raises(ValueError, match="start_s"):
+        posture.perturb_sweep(
+            channel="ankle", magnitudes=[10.0], start=1.0, run_duration=0.5, controllers=["lqr"]
+        )
+
+
+def test_one_seed_has_no_standard_deviation():
+    runs = posture.simulate_ensemble(posture.Scenario(duration=0.5), 1)
+    st = posture.ensemble_stats(runs)
+    assert math.isnan(st["std"]["cop"]["rms_mm"])
+    assert not math.isnan(st["mean"]["cop"]["rms_mm"])
+
+
+def test_ensemble_seeds_do_not_wrap():
+    with pytest.raises(ValueError, match="seed"):
+        posture.simulate_ensemble(posture.Scenario(duration=0.1, seed=2**64 - 1), 2)
