@@ -49,6 +49,37 @@ pub const MIN_DT_S: f64 = 1e-5;
 /// intervals overflow the matrix exponential.
 pub const MAX_DT_S: f64 = 1.0;
 
+/// Most e-folds the body's fastest unstable mode may grow over one sampling interval when
+/// the band-limited torque noise is estimated, `λ_max dt` (the largest real part of the
+/// open-loop poles, 1/s, times `dt`, s): 4. The Kalman predictor of that noise
+/// (`posture_mpc::kalman_colored`) iterates the filter Riccati recursion `Φ P Φᵀ + Q` with
+/// `‖Φ‖ ≈ e^{λ_max dt}`; the rounding of each step is amplified by `e^{2 λ_max dt}` and, with
+/// the exact (noise-free) measurements of the default, the change per step stagnates above
+/// the recursion's stagnation tolerance (1e-8 of its norm) once that amplification passes a
+/// few thousand (`e^8 ≈ 3000`). Measured on the winter body (`λ_max = 7.40 1/s`): `dt =
+/// 0.55 s` (4.07 e-folds) converged, `dt = 0.6 s` (4.44) and longer failed later as
+/// "colored-noise filter Riccati recursion did not converge". No controller acts
+/// meaningfully on a body that grows e^4 = 55-fold between two samples.
+pub const MAX_GROWTH_PER_STEP: f64 = 4.0;
+
+/// The longest sampling interval for `body`, s: [`MAX_GROWTH_PER_STEP`] over its fastest
+/// unstable open-loop pole (at most [`MAX_DT_S`]; [`MAX_DT_S`] for a body without one).
+///
+/// # Errors
+/// As [`LinearModel::linearize`] (a body that is not valid).
+pub fn max_dt_for_body(body: &crate::Body) -> Result<f64> {
+    let growth = LinearModel::linearize(body)?
+        .poles()
+        .iter()
+        .map(|p| p.re)
+        .fold(0.0, f64::max);
+    Ok(if growth > 0.0 {
+        (MAX_GROWTH_PER_STEP / growth).min(MAX_DT_S)
+    } else {
+        MAX_DT_S
+    })
+}
+
 /// A sampling interval in seconds must lie in `[MIN_DT_S, MAX_DT_S]`; the error names `name`.
 pub fn check_dt_s(name: &str, dt_s: f64) -> Result<()> {
     if dt_s.is_finite() && (MIN_DT_S..=MAX_DT_S).contains(&dt_s) {

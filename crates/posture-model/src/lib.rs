@@ -43,7 +43,7 @@ pub use body::{
 pub use delay::{delay_steps, whole_steps, AugmentedSystem, DelayLine, DelaySteps};
 pub use delay::{MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS};
 pub use discrete::DiscreteModel;
-pub use discrete::{check_dt_s, MAX_DT_S, MIN_DT_S};
+pub use discrete::{check_dt_s, max_dt_for_body, MAX_DT_S, MAX_GROWTH_PER_STEP, MIN_DT_S};
 pub use dynamics::{Input, NonlinearPlant, State};
 pub use error::{compact, fmt_num, ModelError, Num, Result};
 pub use extended::{ExtendedPlant, ExtendedSettings, StateBlock};

@@ -28,7 +28,9 @@ pub use lqg::{
     ClosedLoopPole, LoopPart, LqgController, LqgDesign, LqgNoise, LqgSettings, LqgWeights,
     TaggedPole,
 };
-pub use lqr::{check_weights, MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
+pub use lqr::{
+    check_weights, cop_weight_range, MAX_COP_WEIGHT, MIN_COP_WEIGHT, TORQUE_WEIGHT_RANGE,
+};
 pub use lqr::{DenseLqrDesign, Lqr, LqrDesign, LqrWeights};
 pub use nqr::{Nqr, NqrSettings, NqrSolution, NqrSolver, NqrStatus, NqrWeights};
 pub use riccati::{CareSolution, DareSolution, DareSolutionFixed, RiccatiSettings};

@@ -71,6 +71,15 @@ use crate::riccati::{check_shape, solve_dare, solve_dare_fixed, spectral_radius,
 /// beyond this the Riccati equations are so badly scaled that their solutions are noise.
 pub const MAX_COP_WEIGHT: f64 = 1e6;
 
+/// Smallest nonzero COP weight `q` accepted: `f64::MIN_POSITIVE / f64::EPSILON ≈ 1.0e-292`
+/// (`q = 0`, no COP cost, stays valid). The cost's state weight is `q CᵀC`, and the Riccati
+/// solvers work on it to relative precision `ε`: its entries down to `ε` of the largest
+/// (`O(1)` in the dimensionless units) must stay normal numbers, so `q ≥ MIN_POSITIVE / ε`.
+/// Below, they become subnormal (fewer than 53 significant bits) or 0, and the scaled
+/// eigen-decomposition of `Q − N R⁻¹ Nᵀ` fails (`q = 1e-320` failed later as "solver
+/// failure: eigenvalues ..."; the NQR's `q = 1e-307` too).
+pub const MIN_COP_WEIGHT: f64 = f64::MIN_POSITIVE / f64::EPSILON;
+
 /// Range of the torque weights `r1`, `r2` accepted (LQR and NQR; dimensionless): the
 /// default is 1; outside it `R` is numerically singular or the torques are weightless
 /// relative to any COP weight in range.
@@ -79,15 +88,8 @@ pub const TORQUE_WEIGHT_RANGE: (f64, f64) = (1e-6, 1e6);
 /// The weight checks shared by [`LqrWeights`] and the NQR's weights: the error names the
 /// weight (`q`, `r1`, `r2`), its value and the valid range.
 pub fn check_weights(q: f64, r1: f64, r2: f64) -> Result<()> {
-    if !(q.is_finite() && (0.0..=MAX_COP_WEIGHT).contains(&q)) {
-        return Err(MpcError::invalid(
-            "q",
-            q,
-            format!(
-                "a number in [0, {}] (COP weight)",
-                posture_model::Num(MAX_COP_WEIGHT)
-            ),
-        ));
+    if !(q.is_finite() && (q == 0.0 || (MIN_COP_WEIGHT..=MAX_COP_WEIGHT).contains(&q))) {
+        return Err(MpcError::invalid("q", q, cop_weight_range()));
     }
     let (lo, hi) = TORQUE_WEIGHT_RANGE;
     for (name, v) in [("r1", r1), ("r2", r2)] {
@@ -104,6 +106,16 @@ pub fn check_weights(q: f64, r1: f64, r2: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The valid COP weights in words: 0, or `[MIN_COP_WEIGHT, MAX_COP_WEIGHT]`.
+pub fn cop_weight_range() -> String {
+    format!(
+        "0, or a number in [{:e}, {}] (COP weight; a smaller nonzero weight makes the cost's \
+         entries subnormal numbers without precision)",
+        MIN_COP_WEIGHT,
+        posture_model::Num(MAX_COP_WEIGHT)
+    )
 }
 
 /// LQR weights of the stage cost `q COP² + r1 u1² + r2 u2²` (dimensionless units).

@@ -32,3 +32,18 @@ def test_one_seed_has_no_standard_deviation():
 def test_ensemble_seeds_do_not_wrap():
     with pytest.raises(ValueError, match="seed"):
         posture.simulate_ensemble(posture.Scenario(duration=0.1, seed=2**64 - 1), 2)
+
+
+@pytest.mark.parametrize(
+    "kw, word",
+    [
+        (dict(q=1e-320), "controller.q"),
+        (dict(activation_tau=1e-320), "activation_tau_s"),
+        (dict(controller="lqg", activation_tau=1e-6), "activation_tau_s"),
+        (dict(dt=1.0, delay=0.0), "dt_s"),
+        (dict(controller="lqg", pade_order=10, delay=2.0), "pade_order"),
+    ],
+)
+def test_values_that_failed_as_solver_failures_are_value_errors(kw, word):
+    with pytest.raises(ValueError, match=word):
+        posture.simulate(duration=0.05, **kw)

@@ -48,7 +48,24 @@ use crate::scenario::{
 
 /// Largest activation time constant accepted, s (a muscle is far faster; this only guards
 /// against typos such as milliseconds given as seconds).
-pub const MAX_ACTIVATION_TAU_S: f64 = 10.0;
+pub const MAX_ACTIVATION_TAU_S: f64 = 1e1;
+
+/// Shortest activation time constant accepted, s: 1 ms, ten times below the fastest human
+/// muscle activation (about 10 ms). Shorter ones are numerically, not physiologically,
+/// different: the LQG's design model has `1/τ_a` on its activation rows and its observer's
+/// process noise enters through `B = I/τ_a` (`B Sw Bᵀ ∝ 1/τ_a²`), and with the default
+/// delays its Riccati inputs stop being positive semidefinite in rounding below about 1 ms
+/// (`0.7 ms` failed as "Q - N R^-1 N' = ... -2.8e-15"; `1e-6 s` as "non-finite value in Q";
+/// the LQR's ZOH hung at `1e-50 s` and overflowed at `1e-100 s`).
+pub const MIN_ACTIVATION_TAU_S: f64 = 1e-3;
+
+/// Largest `dt / τ_a` of the LQG: `ln(1/√ε) ≈ 18`. The LQG's runtime discretizes its process
+/// noise by Van Loan's exponential of `[[−A, B Sw Bᵀ], [0, Aᵀ]] dt`, whose block `e^{−A dt}`
+/// grows as `e^{dt/τ_a}` (the activation pole `−1/τ_a` negated), and the covariance is the
+/// difference of such terms: it keeps about `log10(1/(ε e^{dt/τ_a}))` digits, half of them at
+/// this bound (measured: `dt/τ_a = 30` ran, 33 and above failed later as a matrix that is
+/// not positive semidefinite).
+pub const MAX_DT_OVER_LQG_ACTIVATION_TAU: f64 = 18.0;
 
 /// The `mihelj2003` named scenario: the second paper's subject (`mihelj2003` body) on the
 /// nonlinear plant, LQG with a 0.1 s activation and a 4th-order Padé model of the 0.1 s
@@ -89,6 +106,20 @@ pub fn validate(s: &Scenario) -> Result<()> {
     let c = &s.controller;
     if c.activation && !c.kind.accepts_activation() {
         return Err(unmodelled_activation());
+    }
+    if c.kind == ControllerKind::Lqg
+        && s.timing.dt_s / c.activation_tau_s > MAX_DT_OVER_LQG_ACTIVATION_TAU
+    {
+        return Err(SimError::invalid(
+            "controller.activation_tau_s",
+            posture_model::Num(c.activation_tau_s),
+            format!(
+                "with the lqg, at least timing.dt_s / {MAX_DT_OVER_LQG_ACTIVATION_TAU} = {} s \
+                 (the discretized noise of a lag much faster than one step loses its digits; a \
+                 shorter dt or a longer activation_tau)",
+                posture_model::Num(s.timing.dt_s / MAX_DT_OVER_LQG_ACTIVATION_TAU)
+            ),
+        ));
     }
     if c.activation && !c.kind.has_own_observer() && s.estimator == EstimatorKind::Exact {
         return Err(SimError::invalid(
@@ -133,9 +164,47 @@ pub fn extended_settings(s: &Scenario) -> Result<ExtendedSettings> {
 ///
 /// # Errors
 /// Invalid scenario; the design's errors.
+///
+/// A Padé order whose design model has no stabilizing solution while other orders of the
+/// same loop delay have one is bad input: [`SimError::InvalidParameter`] naming
+/// `controller.pade_order` with the orders that work. (The `[n/n]` approximant has `n`
+/// right-half-plane zeros, the mirror images of its poles, at `|s| ~ n / L` for a loop delay
+/// `L`; for long delays and high orders they come near the body's unstable poles, whose
+/// modes the design model then (nearly) cannot control: on mihelj2003, a 2 s loop delay
+/// designs with orders 1 to 7 and fails from 8 on.)
 pub fn design(s: &Scenario) -> Result<LqgDesign> {
     s.validate()?;
-    let (plant, _) = ExtendedPlant::dimensionless(&s.body, &extended_settings(s)?)?;
+    let first = design_with_order(s, s.controller.pade_order);
+    match first {
+        Err(e) if !e.is_bad_input() => {
+            let works: Vec<String> = (1..=posture_model::MAX_PADE_ORDER)
+                .filter(|&n| n != s.controller.pade_order && design_with_order(s, n).is_ok())
+                .map(|n| n.to_string())
+                .collect();
+            if works.is_empty() {
+                return Err(e);
+            }
+            let ext = extended_settings(s)?;
+            Err(SimError::invalid(
+                "controller.pade_order",
+                s.controller.pade_order,
+                format!(
+                    "an order whose design model of the {} s loop delay the LQG can stabilize: \
+                     {} here (order {}: {e})",
+                    posture_model::Num(ext.motor_delay_s),
+                    works.join(", "),
+                    s.controller.pade_order
+                ),
+            ))
+        }
+        r => r,
+    }
+}
+
+fn design_with_order(s: &Scenario, order: usize) -> Result<LqgDesign> {
+    let mut ext = extended_settings(s)?;
+    ext.pade_order = order;
+    let (plant, _) = ExtendedPlant::dimensionless(&s.body, &ext)?;
     let c = &s.controller;
     Ok(LqgDesign::new(
         &plant,

@@ -548,6 +548,28 @@ impl Scenario {
         for setting in crate::settings::SETTINGS {
             setting.check(self)?;
         }
+        if c.q != 0.0 && c.q < posture_mpc::MIN_COP_WEIGHT {
+            return Err(invalid(
+                "controller.q",
+                c.q,
+                &posture_mpc::cop_weight_range(),
+            ));
+        }
+        let max_dt = posture_model::max_dt_for_body(&self.body)?;
+        if self.noise.input == NoiseInput::Torque && dt > max_dt {
+            return Err(invalid(
+                "timing.dt_s",
+                Num(dt),
+                &format!(
+                    "at most {} s for this body with noise.input = torque: its fastest unstable \
+                     pole grows at most e^{} = {:.0}-fold per step (MAX_GROWTH_PER_STEP; beyond, \
+                     the torque-noise Kalman predictor's recursion does not converge)",
+                    Num(max_dt),
+                    posture_model::MAX_GROWTH_PER_STEP,
+                    posture_model::MAX_GROWTH_PER_STEP.exp()
+                ),
+            ));
+        }
         if t.duration_s / dt > MAX_STEPS {
             return Err(invalid(
                 "timing.duration_s",

@@ -11,6 +11,7 @@ use super::prepare::{prepare, Data, Prepared};
 use super::settings::RiccatiSettings;
 use super::solution::{spectral_abscissa, CareSolution};
 use super::util::{relative, symmetrize};
+use super::MAX_CAYLEY_SHIFT_RATIO;
 use crate::error::{MpcError, Result};
 
 /// Solves the continuous algebraic Riccati equation
@@ -46,7 +47,7 @@ fn care_sda(
     let nx = p.a.nrows();
     let method = "CARE Cayley + structured doubling";
     let eye = Mat::<f64>::identity(nx, nx);
-    let gamma0 = settings.cayley_shift.unwrap_or_else(|| {
+    let auto = {
         let ham: f64 =
             2.0 * p.a_t.squared_norm_l2() + p.g.squared_norm_l2() + q_t.squared_norm_l2();
         let g: f64 = (ham / (2.0 * nx as f64)).sqrt();
@@ -55,7 +56,22 @@ fn care_sda(
         } else {
             1.0
         }
-    });
+    };
+    if let Some(g) = settings.cayley_shift {
+        let (lo, hi) = (auto / MAX_CAYLEY_SHIFT_RATIO, auto * MAX_CAYLEY_SHIFT_RATIO);
+        if !(lo..=hi).contains(&g) {
+            return Err(super::util::invalid(
+                "riccati cayley_shift",
+                g,
+                &format!(
+                    "a shift within a factor {MAX_CAYLEY_SHIFT_RATIO:e} of this problem's \
+                     spectral scale {auto:.3e}: [{lo:.3e}, {hi:.3e}] (or none, the automatic \
+                     choice)"
+                ),
+            ));
+        }
+    }
+    let gamma0 = settings.cayley_shift.unwrap_or(auto);
     // Shifts tried in turn: the first one, then others in case A~ - γI or W_γ is nearly
     // singular (γ close to an eigenvalue) or the doubling does not converge.
     const SHIFT_FACTORS: [f64; 4] = [1.0, 1.618_033_988_749_895, 0.577_215_664_901_532_9, 3.3];

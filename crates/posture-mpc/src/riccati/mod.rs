@@ -129,6 +129,15 @@ pub const PBH_TOL: f64 = 1e-8;
 /// `||λ| − 1| ≤ BOUNDARY_TOL` (discrete) or `|Re λ| ≤ BOUNDARY_TOL · max(1, |λ|)` (continuous).
 pub const BOUNDARY_TOL: f64 = 1e-6;
 
+/// Largest factor between a given Cayley shift [`RiccatiSettings::cayley_shift`] `γ` and the
+/// automatic one `γ0 = ‖Ham‖_F / √(2n)` (the scale of the Hamiltonian's spectrum), either way:
+/// `1/√ε ≈ 6.7e7`. The Cayley map `(λ + γ)/(λ − γ)` carries the sign of `Re λ` (stable or
+/// not) in a term of relative size `|λ|/γ` (or `γ/|λ|`); at a factor `R` from the spectrum's
+/// scale that term keeps `log10(1/(ε R))` digits, half of them at this bound (measured on the
+/// mihelj2003 LQG: shifts from 1e-12 to 1e15 converged, 1e-20 and 1e20 failed later as
+/// "did not converge", and 1e308 overflowed `2γ`).
+pub const MAX_CAYLEY_SHIFT_RATIO: f64 = 6.7e7;
+
 /// Iterates whose Frobenius norm exceeds this are treated as divergent (the problem is not
 /// stabilizable); stopping here avoids overflow to infinity.
 pub(crate) const DIVERGENCE_NORM: f64 = 1e150;

@@ -105,7 +105,10 @@ macro_rules! for_each_setting {
                 $crate::settings::Range::Any;
             /// Muscle activation time constant (the LQG, and the LQR with activation)
             ACTIVATION_TAU activation_tau: f64 = controller.activation_tau_s, Seconds,
-                $crate::settings::Range::above(0.0, $crate::limits::MAX_ACTIVATION_TAU_S);
+                $crate::settings::Range::closed(
+                    $crate::limits::MIN_ACTIVATION_TAU_S,
+                    $crate::limits::MAX_ACTIVATION_TAU_S,
+                );
             /// Order of the Pade approximation of the delay in the LQG's design model (the plant applies the true delay)
             PADE_ORDER pade_order: usize = controller.pade_order, None,
                 $crate::settings::Range::Int {
