@@ -21,16 +21,21 @@ fn bad_input_exits_2_with_the_compact_value() {
 
 #[test]
 fn a_numerical_failure_exits_1() {
-    // With this activation time constant the LQG's extended plant has no stabilizing
-    // Riccati solution (the Python suite's failing scenario).
+    // An accepted scenario whose torque-noise Kalman predictor's Riccati recursion does not
+    // converge (the Python suite's failing scenario; formerly `--controller lqg
+    // --activation-tau 1e-6`, now refused up front: issue 32).
     let o = run(&[
         "simulate",
         "--duration",
-        "0.2",
-        "--controller",
-        "lqg",
-        "--activation-tau",
-        "1e-6",
+        "1",
+        "--dt",
+        "0.5",
+        "--delay",
+        "0",
+        "--horizon",
+        "1",
+        "--sensor-noise",
+        "1",
     ]);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");

@@ -35,10 +35,11 @@ def test_an_unreadable_file_to_read_is_bad_input_not_os_error(tmp_path):
 
 
 def test_a_numerical_failure_is_solver_error():
-    # With this activation time constant the LQG's extended plant has no stabilizing Riccati
-    # solution (as test_sweep's failing scenario).
+    # An accepted scenario whose torque-noise Kalman predictor's Riccati recursion does not
+    # converge (a 0.5 s step with one radian of sensor noise; as test_sweep's failing
+    # scenario). The former case, activation_tau=1e-6, is now refused up front (issue 32).
     with pytest.raises(posture.SolverError) as info:
-        posture.simulate(duration=1.0, controller="lqg", activation_tau=1e-6)
+        posture.simulate(duration=1.0, dt=0.5, delay=0.0, horizon=1.0, sensor_noise=1.0)
     assert isinstance(info.value, RuntimeError)
     assert not isinstance(info.value, (ValueError, OSError))
 

@@ -50,12 +50,10 @@ def _same_run(a, b, arrays) -> None:
 
 
 def _failing() -> posture.Scenario:
-    # The LQG's controller design is run when the run starts: with this activation time
-    # constant the extended plant's Riccati equation has no stabilizing solution.
-    return posture.Scenario(duration=1.0, controller="lqg", activation_tau=FAILING_TAU)
-
-
-FAILING_TAU = 1e-6
+    # The Kalman predictor is designed when the run starts: with a 0.5 s step and one radian
+    # of sensor noise its Riccati recursion does not converge (an accepted scenario; the
+    # former activation_tau=1e-6 is now refused up front, issue 32).
+    return posture.Scenario(duration=1.0, dt=0.5, delay=0.0, horizon=1.0, sensor_noise=1.0)
 
 
 # ---- local (no Dask) ----
