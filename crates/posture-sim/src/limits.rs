@@ -14,16 +14,16 @@
 
 pub use posture_model::{
     GRAVITY_RANGE_M_S2, HEIGHT_RANGE_M, MAX_AUGMENTED_DIM, MAX_DELAY_S, MAX_DELAY_STEPS, MAX_DT_S,
-    MAX_NAME_CHARS, MIN_DT_S, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
+    MAX_GROWTH_PER_STEP, MAX_NAME_CHARS, MIN_DT_S, MIN_SEGMENT_LENGTH_M, SEGMENT_MASS_RANGE_KG,
 };
 pub use posture_mpc::nqr::{
     MAX_BACKTRACKS, MAX_FALLBACK_ITERATIONS, MAX_NEWTON_ITERATIONS, NEWTON_TOLERANCE_RANGE,
 };
 pub use posture_mpc::nqr::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
-pub use posture_mpc::riccati::MAX_RICCATI_ITERATIONS;
-pub use posture_mpc::{MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
+pub use posture_mpc::riccati::{MAX_CAYLEY_SHIFT_RATIO, MAX_RICCATI_ITERATIONS};
+pub use posture_mpc::{MAX_COP_WEIGHT, MIN_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
 
-pub use crate::lqg::MAX_ACTIVATION_TAU_S;
+pub use crate::lqg::{MAX_ACTIVATION_TAU_S, MAX_DT_OVER_LQG_ACTIVATION_TAU, MIN_ACTIVATION_TAU_S};
 pub use posture_model::MAX_PADE_ORDER;
 
 use crate::error::{Result, SimError};
@@ -80,6 +80,24 @@ pub fn check_seeds(name: &str, n: u64) -> Result<usize> {
         ));
     }
     Ok(n as usize)
+}
+
+/// The seeds `seed, seed + 1, ..., seed + n - 1` of an ensemble of `n` runs must all be
+/// distinct `u64`s: `seed + n - 1 <= u64::MAX` (otherwise the seeds would wrap from
+/// `2^64 - 1` to 0 and repeat another ensemble's). The error names `name` (the base seed)
+/// and the valid range for this `n`.
+pub fn check_seed_range(name: &str, seed: u64, n: u64) -> Result<()> {
+    let last = u64::MAX - n.saturating_sub(1);
+    if seed > last {
+        return Err(SimError::invalid(
+            name,
+            seed,
+            format!(
+                "an integer in [0, {last}] with {n} seeds (seed + seeds - 1 must not pass 2^64 - 1)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A thread count (parameter `name`) must lie in `[0, MAX_THREADS]` (0: one per core).
@@ -253,6 +271,9 @@ mod tests {
         assert_eq!(check_seeds("seeds", MAX_SEEDS as u64).unwrap(), MAX_SEEDS);
         assert!(check_seeds("seeds", MAX_SEEDS as u64 + 1).is_err());
         assert!(check_seeds("seeds", u64::MAX).is_err());
+        assert!(check_seed_range("seed", u64::MAX, 1).is_ok());
+        assert!(check_seed_range("seed", u64::MAX - 1, 2).is_ok());
+        assert!(check_seed_range("seed", u64::MAX, 2).is_err());
         assert_eq!(check_threads("threads", 0).unwrap(), 0);
         assert!(check_threads("threads", MAX_THREADS as u64 + 1).is_err());
         assert!(check_state("x0", &[0.99, -0.99, 9.9, -9.9]).is_ok());
