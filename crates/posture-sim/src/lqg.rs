@@ -72,7 +72,7 @@ pub fn mihelj2003() -> Scenario {
         },
         ..Scenario::default()
     };
-    s.controller.kind = ControllerKind::Lqg;
+    s.set_controller_kind(ControllerKind::Lqg);
     s.controller.activation_tau_s = 0.1;
     s.controller.pade_order = 4;
     s
@@ -83,12 +83,29 @@ pub fn mihelj2003() -> Scenario {
 /// `controller.pade_order` are their declarations' in [`crate::settings`], checked before.
 ///
 /// # Errors
-/// [`SimError::InvalidParameter`] naming `controller.activation` (with the NQR) or
-/// `estimator` (exact with the LQR's activation).
+/// [`SimError::InvalidParameter`] naming `controller.activation` (`true` with the NQR,
+/// `false` with the LQG) or `estimator` (exact with the LQR's activation, or with the LQG,
+/// which runs its own observer).
 pub fn validate(s: &Scenario) -> Result<()> {
     let c = &s.controller;
     if c.activation && !c.kind.accepts_activation() {
         return Err(unmodelled_activation());
+    }
+    if !c.activation && c.kind.always_activated() {
+        return Err(SimError::invalid(
+            "controller.activation",
+            false,
+            "true with the lqg (its design always models the muscle activation; the lqr \
+             takes true or false, the nqr false)",
+        ));
+    }
+    if c.kind.has_own_observer() && s.estimator == EstimatorKind::Exact {
+        return Err(SimError::invalid(
+            "estimator",
+            "exact",
+            "kalman with the lqg (it runs its own Kalman-Bucy observer on angles, rates and \
+             ankle torque; `estimator` chooses the lqr's and the nqr's)",
+        ));
     }
     if c.activation && !c.kind.has_own_observer() && s.estimator == EstimatorKind::Exact {
         return Err(SimError::invalid(

@@ -481,6 +481,44 @@ fn deserialize_state<'de, D: serde::Deserializer<'de>>(
     de.deserialize_seq(Four)
 }
 
+/// Every section of the scenario TOML is a table: serde reads a struct from a sequence too
+/// (`timing = [0.02, 3.0]` would be `dt_s` and `duration_s` by position), so each key of
+/// `raw` (the text as parsed) whose value in `written` (the scenario read, serialized) is a
+/// table must be a table in `raw`, recursively (`[controller.nqr.newton]`, every
+/// `[[perturbation]]`).
+fn tables_only(raw: &toml::Table, written: &toml::Table, path: &str) -> Result<()> {
+    use toml::Value::{Array, Table};
+    let refuse = |name: String, v: &toml::Value| {
+        Err(invalid(
+            &name,
+            v,
+            &format!("a table (`[{name}]` with its keys by name), not an array of values"),
+        ))
+    };
+    for (k, v) in raw {
+        let name = if path.is_empty() {
+            k.clone()
+        } else {
+            format!("{path}.{k}")
+        };
+        match (v, written.get(k)) {
+            (Array(_), Some(Table(_))) => return refuse(name, v),
+            (Table(r), Some(Table(w))) => tables_only(r, w, &name)?,
+            (Array(r), Some(Array(w))) => {
+                for (i, (rv, wv)) in r.iter().zip(w).enumerate() {
+                    match (rv, wv) {
+                        (Array(_), Table(_)) => return refuse(format!("{name}[{i}]"), rv),
+                        (Table(r), Table(w)) => tables_only(r, w, &format!("{name}[{i}]"))?,
+                        _ => {}
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 fn invalid(name: &str, value: impl std::fmt::Display, valid: &str) -> SimError {
     SimError::invalid(name, value, valid)
 }
@@ -528,7 +566,20 @@ impl Scenario {
                 &format!("a scenario TOML of at most {MAX_SCENARIO_BYTES} bytes"),
             ));
         }
-        let s: Scenario = toml::from_str(text).map_err(|e| SimError::Toml(e.to_string()))?;
+        let toml_err = |e: toml::de::Error| SimError::Toml(e.to_string());
+        let mut s: Scenario = toml::from_str(text).map_err(toml_err)?;
+        let raw: toml::Table = toml::from_str(text).map_err(toml_err)?;
+        let written = toml::Table::try_from(&s).map_err(|e| SimError::Toml(e.to_string()))?;
+        tables_only(&raw, &written, "")?;
+        // The LQG always models the muscle activation: a `[controller]` of kind "lqg" that
+        // does not set `activation` has it (written `false`, it is refused by `validate`).
+        let sets_activation = raw
+            .get("controller")
+            .and_then(toml::Value::as_table)
+            .is_some_and(|c| c.contains_key("activation"));
+        if s.controller.kind.always_activated() && !sets_activation {
+            s.controller.activation = true;
+        }
         s.validate()?;
         Ok(s)
     }
@@ -559,34 +610,10 @@ impl Scenario {
             ));
         }
         self.delays()?;
-        let n = c.horizon_s / dt;
-        if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
-            return Err(invalid(
-                "controller.horizon_s",
-                Num(c.horizon_s),
-                &format!("a positive multiple of timing.dt_s = {} s", Num(dt)),
-            ));
-        }
-        if n.round() > MAX_HORIZON_STEPS as f64 {
-            return Err(invalid(
-                "controller.horizon_s",
-                Num(c.horizon_s),
-                &format!(
-                    "at most {MAX_HORIZON_STEPS} steps of timing.dt_s = {} s (a shorter look-ahead or a longer dt)",
-                    Num(dt)
-                ),
-            ));
-        }
-        if c.kind.solves_mpc() && (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
-            return Err(invalid(
-                "timing.duration_s",
-                Num(t.duration_s),
-                &format!(
-                    "with the NQR, steps x look-ahead steps = {} x {} at most {MAX_NQR_WORK:e} (about an hour of computing; a shorter run, a shorter controller.horizon_s or a longer dt)",
-                    Num((t.duration_s / dt).round()),
-                    n.round()
-                ),
-            ));
+        // The look-ahead is the NQR's alone: the LQR and the LQG never read it, so its
+        // checks (a multiple of dt, the horizon and work limits) apply only to the NQR.
+        if c.kind.solves_mpc() {
+            self.check_nqr_horizon()?;
         }
         crate::limits::check_state("initial_state", &self.initial_state)?;
         c.nqr.validate()?;
@@ -596,13 +623,55 @@ impl Scenario {
         Ok(())
     }
 
+    /// The NQR's look-ahead: a positive multiple of `dt` of at most [`MAX_HORIZON_STEPS`]
+    /// steps, and a run of at most [`MAX_NQR_WORK`] steps x look-ahead steps.
+    fn check_nqr_horizon(&self) -> Result<()> {
+        let t = &self.timing;
+        let dt = t.dt_s;
+        let c = &self.controller;
+        let n = c.horizon_s / dt;
+    if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+        return Err(invalid(
+            "controller.horizon_s",
+            Num(c.horizon_s),
+            &format!("a positive multiple of timing.dt_s = {} s", Num(dt)),
+        ));
+    }
+    if n.round() > MAX_HORIZON_STEPS as f64 {
+        return Err(invalid(
+            "controller.horizon_s",
+            Num(c.horizon_s),
+            &format!(
+                "at most {MAX_HORIZON_STEPS} steps of timing.dt_s = {} s (a shorter look-ahead or a longer dt)",
+                Num(dt)
+            ),
+        ));
+    }
+    if (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
+        return Err(invalid(
+            "timing.duration_s",
+            Num(t.duration_s),
+            &format!(
+                "with the NQR, steps x look-ahead steps = {} x {} at most {MAX_NQR_WORK:e} (about an hour of computing; a shorter run, a shorter controller.horizon_s or a longer dt)",
+                Num((t.duration_s / dt).round()),
+                n.round()
+            ),
+        ));
+    }
+        Ok(())
+    }
+
     /// Choose the controller. The NQR has no muscle activation model, so choosing it also
-    /// sets `controller.activation = false` (the scenario's summary line says which plant
-    /// ran); set `activation` after this to have the choice checked instead.
+    /// sets `controller.activation = false`, and the LQG always has one, so choosing it sets
+    /// `controller.activation = true` (the scenario's summary line says which plant ran); set
+    /// `activation` after this to have the choice checked instead.
     pub fn set_controller_kind(&mut self, kind: ControllerKind) {
         self.controller.kind = kind;
         if !kind.accepts_activation() {
             self.controller.activation = false;
+        }
+        if kind.always_activated() {
+            self.controller.activation = true;
         }
     }
 

@@ -16,11 +16,11 @@ use posture_sim::{
 };
 
 /// Every (kind, `controller.activation`) the registry accepts.
-const ACCEPTED: [(ControllerKind, bool); 5] = [
+/// (The LQG always has activation: `false` is refused, as `true` is for the NQR.)
+const ACCEPTED: [(ControllerKind, bool); 4] = [
     (ControllerKind::Lqr, false),
     (ControllerKind::Lqr, true),
     (ControllerKind::Nqr, false),
-    (ControllerKind::Lqg, false),
     (ControllerKind::Lqg, true),
 ];
 
@@ -85,8 +85,14 @@ fn the_registry_refuses_what_it_cannot_build_without_panicking() {
         .expect("the nqr with activation")
         .to_string();
     assert!(e.contains("controller.activation"), "{e}");
-    // The LQG handed no ankle torque (a measurement it needs) says so.
     let s = with_controller(ControllerKind::Lqg, false, 1.0);
+    let e = built(&s)
+        .err()
+        .expect("the lqg without activation")
+        .to_string();
+    assert!(e.contains("controller.activation = false"), "{e}");
+    // The LQG handed no ankle torque (a measurement it needs) says so.
+    let s = with_controller(ControllerKind::Lqg, true, 1.0);
     let mut c = built(&s).unwrap();
     let m = Measurement {
         state: Vector4::zeros(),
