@@ -630,15 +630,15 @@ impl Scenario {
         let dt = t.dt_s;
         let c = &self.controller;
         let n = c.horizon_s / dt;
-    if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
-        return Err(invalid(
-            "controller.horizon_s",
-            Num(c.horizon_s),
-            &format!("a positive multiple of timing.dt_s = {} s", Num(dt)),
-        ));
-    }
-    if n.round() > MAX_HORIZON_STEPS as f64 {
-        return Err(invalid(
+        if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+            return Err(invalid(
+                "controller.horizon_s",
+                Num(c.horizon_s),
+                &format!("a positive multiple of timing.dt_s = {} s", Num(dt)),
+            ));
+        }
+        if n.round() > MAX_HORIZON_STEPS as f64 {
+            return Err(invalid(
             "controller.horizon_s",
             Num(c.horizon_s),
             &format!(
@@ -646,9 +646,9 @@ impl Scenario {
                 Num(dt)
             ),
         ));
-    }
-    if (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
-        return Err(invalid(
+        }
+        if (t.duration_s / dt) * n.round() > MAX_NQR_WORK {
+            return Err(invalid(
             "timing.duration_s",
             Num(t.duration_s),
             &format!(
@@ -657,7 +657,7 @@ impl Scenario {
                 n.round()
             ),
         ));
-    }
+        }
         Ok(())
     }
 

@@ -35,7 +35,10 @@ fn every_section_of_the_toml_must_be_a_table() {
     }
     // An element of [[perturbation]] given as an array.
     let e = refused("perturbation = [[\"pulse\", \"ankle\", 30.0, 1.0, 0.2]]");
-    assert!(e.contains("perturbation[0]") && e.contains("a table"), "{e}");
+    assert!(
+        e.contains("perturbation[0]") && e.contains("a table"),
+        "{e}"
+    );
     // The table forms still read.
     let s = Scenario::from_toml_str("[timing]\ndt_s = 0.02\nduration_s = 3.0").unwrap();
     assert_eq!((s.timing.dt_s, s.timing.duration_s), (0.02, 3.0));
@@ -47,14 +50,20 @@ fn every_section_of_the_toml_must_be_a_table() {
 #[test]
 fn the_lqg_runs_its_own_observer_so_estimator_exact_is_refused() {
     let e = refused("estimator = \"exact\"\n[controller]\nkind = \"lqg\"");
-    assert!(e.contains("invalid estimator = exact") && e.contains("kalman with the lqg"), "{e}");
+    assert!(
+        e.contains("invalid estimator = exact") && e.contains("kalman with the lqg"),
+        "{e}"
+    );
     let o = Overrides {
         controller: Some(ControllerKind::Lqg),
         estimator: Some(EstimatorKind::Exact),
         ..Default::default()
     };
     let e = o.applied_to(Scenario::default()).unwrap_err();
-    assert!(e.is_bad_input() && e.to_string().contains("estimator"), "{e}");
+    assert!(
+        e.is_bad_input() && e.to_string().contains("estimator"),
+        "{e}"
+    );
     // The LQR still takes it (without activation).
     let o = Overrides {
         controller: Some(ControllerKind::Lqr),
