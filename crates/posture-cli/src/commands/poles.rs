@@ -12,8 +12,8 @@ use crate::InputError;
 
 /// Arguments of `poles`: the scenario flags of `simulate` (`--scenario`, `--body`,
 /// `--controller`, `--delay`, `--activation-tau`, `--pade-order`, `--q`, ...), `--json` and
-/// `--plot DIR` (Figs. 3, 5, 6 as SVG). The run-only flags (`--csv`, `--out`, `--seeds`) are
-/// errors here.
+/// `--plot DIR` (Figs. 3, 5, 6 as SVG). The run-only flags (`--csv`, `--out`, `--seeds`,
+/// `--perturb`, `--initial-state`) are errors here: poles runs nothing.
 #[derive(Debug, Clone, Args)]
 pub struct PolesArgs {
     /// The scenario (as for `simulate`); `--plot DIR` writes fig3_open_loop.svg,
@@ -29,6 +29,8 @@ pub fn run(args: &PolesArgs) -> anyhow::Result<()> {
         ("--csv", a.csv.is_some()),
         ("--out", a.out.is_some()),
         ("--seeds", a.seeds.is_some()),
+        ("--perturb", !a.perturb.is_empty()),
+        ("--initial-state", a.initial_state.is_some()),
     ] {
         if given {
             return Err(InputError(format!(

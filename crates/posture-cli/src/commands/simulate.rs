@@ -223,7 +223,7 @@ fn run_ensemble(a: &SimulateArgs, scenario: &Scenario, n: usize) -> anyhow::Resu
 
 fn scenario_line(s: &Scenario) -> String {
     format!(
-        "body {} | controller {:?} (q {}, r1 {}, r2 {}{}) | delays {} s sensory + {} s motor | noise {} ({:?}), sensor noise {} | dt {} s, {} s | plant {:?}, estimator {:?} | seed {}",
+        "body {} | controller {:?} (q {}, r1 {}, r2 {}{}) | delays {} s sensory + {} s motor | noise {} ({:?}), sensor noise {} | dt {} s, {} s | plant {:?}, estimator {} | seed {}",
         crate::console::printable(&s.body.name),
         s.controller.kind,
         s.controller.q,
@@ -244,7 +244,12 @@ fn scenario_line(s: &Scenario) -> String {
         s.timing.dt_s,
         s.timing.duration_s,
         s.plant.kind,
-        s.estimator,
+        // The LQG runs its own observer (the scenario's `estimator` must then be kalman).
+        if s.controller.kind.has_own_observer() {
+            "the lqg's kalman-bucy observer".to_string()
+        } else {
+            format!("{:?}", s.estimator)
+        },
         s.seed
     )
     .to_lowercase()

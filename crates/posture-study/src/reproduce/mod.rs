@@ -77,6 +77,17 @@ impl PaperSelection {
             Self::All => "all",
         }
     }
+
+    /// Whether this selection evaluates claim `id` (of [`CLAIM_IDS`]): a paper's own claims
+    /// (`li2012.*`, `mihelj2003.*`); `all` every claim, `realdata.*` included.
+    pub fn includes(self, id: &str) -> bool {
+        match self {
+            Self::All => true,
+            Self::Li2012 | Self::Mihelj2003 => id
+                .strip_prefix(self.name())
+                .is_some_and(|rest| rest.starts_with('.')),
+        }
+    }
 }
 
 /// The thresholds verdicts are computed with. Each is a documented default; a reviewer who
@@ -231,6 +242,21 @@ impl ReproSettings {
                     "claims",
                     c,
                     format!("claim ids among {}", CLAIM_IDS.join(", ")),
+                ));
+            }
+            if !self.paper.includes(c) {
+                let of_paper: Vec<&str> = CLAIM_IDS
+                    .into_iter()
+                    .filter(|id| self.paper.includes(id))
+                    .collect();
+                return Err(StudyError::invalid(
+                    "claims",
+                    c,
+                    format!(
+                        "a claim of the selected paper = {} ({}; or paper = all)",
+                        self.paper.name(),
+                        of_paper.join(", ")
+                    ),
                 ));
             }
         }
