@@ -57,7 +57,13 @@ pub fn lowpass_zero_phase(x: &[f64], rate_hz: f64, cutoff_hz: f64) -> Result<Vec
         cutoff_hz.hz(),
         Q_BUTTERWORTH_F64,
     )
-    .map_err(|e| invalid("cutoff", format!("{cutoff_hz} Hz"), format!("{e:?}")))?;
+    .map_err(|e| {
+        invalid(
+            "cutoff",
+            format!("{} Hz", posture_core::Num(cutoff_hz)),
+            format!("{e:?}"),
+        )
+    })?;
     let n = x.len();
     let pad = FILTFILT_PAD.min(n - 1);
     // Odd reflection about each end: 2 x[0] - x[i] and 2 x[n-1] - x[n-1-i].

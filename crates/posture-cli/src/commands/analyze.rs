@@ -38,37 +38,27 @@ pub struct AnalyzeArgs {
     /// ML COP column (csv/tsv).
     #[arg(long, value_name = "COL", requires = "cop_ap")]
     pub cop_ml: Option<String>,
-    /// Force columns FX,FY,FZ (N) in the plate frame with x AP (csv/tsv).
-    #[arg(
-        long,
-        value_name = "FX,FY,FZ",
-        value_delimiter = ',',
-        num_args = 3,
-        requires = "moments"
-    )]
-    pub forces: Option<Vec<String>>,
-    /// Moment columns MX,MY,MZ (N m) about the plate origin (csv/tsv).
-    #[arg(
-        long,
-        value_name = "MX,MY,MZ",
-        value_delimiter = ',',
-        num_args = 3,
-        requires = "forces"
-    )]
-    pub moments: Option<Vec<String>>,
+    /// Force columns FX,FY,FZ (N) in the plate frame with x AP (csv/tsv): three names, comma
+    /// separated.
+    #[arg(long, value_name = "FX,FY,FZ", value_parser = three_names("--forces"), requires = "moments")]
+    pub forces: Option<[String; 3]>,
+    /// Moment columns MX,MY,MZ (N m) about the plate origin (csv/tsv): three names, comma
+    /// separated.
+    #[arg(long, value_name = "MX,MY,MZ", value_parser = three_names("--moments"), requires = "forces")]
+    pub moments: Option<[String; 3]>,
     /// Position DX,DY,DZ (m) of the COP reference point on the plate surface relative to the
-    /// moment origin (with --forces).
+    /// moment origin (with --forces): three numbers, comma separated.
     #[arg(
         long,
         value_name = "DX,DY,DZ",
-        value_delimiter = ',',
-        num_args = 3,
-        allow_negative_numbers = true
+        allow_hyphen_values = true,
+        value_parser = parse_offset,
+        requires = "forces"
     )]
-    pub origin_offset: Option<Vec<f64>>,
-    /// Unit of the COP columns.
-    #[arg(long, value_enum, default_value = "mm")]
-    pub units: LengthUnit,
+    pub origin_offset: Option<[f64; 3]>,
+    /// Unit of the COP columns (csv/tsv) [default: mm].
+    #[arg(long, value_enum)]
+    pub units: Option<LengthUnit>,
     /// Time column (s); default: the first column whose name starts with "time".
     #[arg(long, value_name = "COL")]
     pub time: Option<String>,
@@ -91,21 +81,73 @@ pub struct AnalyzeArgs {
     pub plot: Option<PathBuf>,
 }
 
+/// `--forces`/`--moments`: three comma-separated column names, as documented.
+fn three_names(flag: &'static str) -> impl Fn(&str) -> Result<[String; 3], String> + Clone {
+    move |text: &str| {
+        let v: Vec<String> = text.split(',').map(|c| c.trim().to_string()).collect();
+        match <[String; 3]>::try_from(v) {
+            Ok(names) if names.iter().all(|n| !n.is_empty()) => Ok(names),
+            _ => Err(format!(
+                "{flag} takes three column names separated by commas, e.g. Fx,Fy,Fz"
+            )),
+        }
+    }
+}
+
+/// `--origin-offset`: three comma-separated numbers, m.
+fn parse_offset(text: &str) -> Result<[f64; 3], String> {
+    let v: Result<Vec<f64>, _> = text.split(',').map(|c| c.trim().parse::<f64>()).collect();
+    match v.ok().map(<[f64; 3]>::try_from) {
+        Some(Ok(d)) if d.iter().all(|x| x.is_finite()) => Ok(d),
+        _ => Err(
+            "--origin-offset takes three finite numbers (m) separated by commas, e.g. 0,0,-0.04"
+                .into(),
+        ),
+    }
+}
+
+/// The reading options given, as `(flag, value, table option)` (a table option is one of
+/// csv/tsv; the other is C3D's `--plate`).
+fn given_options(a: &AnalyzeArgs) -> Vec<(&'static str, String, bool)> {
+    let mut v = Vec::new();
+    let mut push = |flag, value: Option<String>, table| {
+        if let Some(value) = value {
+            v.push((flag, value, table));
+        }
+    };
+    push("--cop-ap", a.cop_ap.clone(), true);
+    push("--cop-ml", a.cop_ml.clone(), true);
+    push("--forces", a.forces.as_ref().map(|f| f.join(",")), true);
+    push("--moments", a.moments.as_ref().map(|m| m.join(",")), true);
+    push(
+        "--origin-offset",
+        a.origin_offset
+            .map(|d| d.map(|x| posture_core::Num(x).to_string()).join(",")),
+        true,
+    );
+    push(
+        "--units",
+        a.units.map(|u| format!("{u:?}").to_lowercase()),
+        true,
+    );
+    push("--time", a.time.clone(), true);
+    push("--rate", a.rate.map(|r| r.to_string()), true);
+    push("--plate", a.plate.map(|p| p.to_string()), false);
+    v
+}
+
 fn table_options(a: &AnalyzeArgs, delimiter: Delimiter) -> anyhow::Result<TableOptions> {
     let columns = match (&a.cop_ap, &a.cop_ml, &a.forces, &a.moments) {
         (Some(ap), Some(ml), _, _) => CopColumns::Cop {
             ap: ap.clone(),
             ml: ml.clone(),
-            units: a.units,
+            units: a.units.unwrap_or(LengthUnit::Mm),
         },
-        (_, _, Some(f), Some(m)) => {
-            let off = a.origin_offset.clone().unwrap_or(vec![0.0; 3]);
-            CopColumns::ForcesMoments {
-                forces: [f[0].clone(), f[1].clone(), f[2].clone()],
-                moments: [m[0].clone(), m[1].clone(), m[2].clone()],
-                origin_offset_m: [off[0], off[1], off[2]],
-            }
-        }
+        (_, _, Some(f), Some(m)) => CopColumns::ForcesMoments {
+            forces: f.clone(),
+            moments: m.clone(),
+            origin_offset_m: a.origin_offset.unwrap_or([0.0; 3]),
+        },
         _ => return Err(InputError(
             "csv/tsv input needs --cop-ap COL --cop-ml COL or --forces FX,FY,FZ --moments MX,MY,MZ"
                 .into(),
@@ -121,6 +163,16 @@ fn table_options(a: &AnalyzeArgs, delimiter: Delimiter) -> anyhow::Result<TableO
         columns,
         rate,
     })
+}
+
+/// The rate column: two decimals in the everyday range, else e-notation (a `--rate 1e308`
+/// is not printed as 309 digits).
+fn rate_cell(rate_hz: f64) -> String {
+    if (1e-2..1e7).contains(&rate_hz) {
+        format!("{rate_hz:.2}")
+    } else {
+        posture_core::Num(rate_hz).to_string()
+    }
 }
 
 /// Run `analyze`.
@@ -148,19 +200,12 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         .iter()
         .map(|f| a.format.unwrap_or_else(|| detect_format(f)))
         .collect();
-    if let Some(p) = a.plate {
-        if let Some((f, _)) = a
-            .files
-            .iter()
-            .zip(&formats)
-            .find(|(_, &fmt)| fmt != FileFormat::C3d)
-        {
-            return Err(InputError(format!(
-                "--plate {p} selects a force platform of C3D files; {} is not one (give --format c3d \
-                 if it is)",
-                f.display()
-            ))
-            .into());
+    // Every reading option must apply to every file's format (never silently ignored).
+    let given = given_options(a);
+    for (f, &fmt) in a.files.iter().zip(&formats) {
+        posture_io::forceplate::check_file(f)?;
+        for (flag, value, table) in &given {
+            posture_io::forceplate::check_option_applies(f, fmt, flag, value, *table)?;
         }
     }
     let mut recordings: Vec<(CopRecording, TrialAnalysis)> = Vec::with_capacity(a.files.len());
@@ -245,8 +290,8 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
                 None => format!("{:>6} {:>9} {:>8} {:>8}", "-", "-", "-", "-"),
             };
             crate::outln!(
-                "{:<28} {:>6} {:>7.2} {:>9.4} {:>9.4} {:>8.4} | {:>7.3} {:>8.3} {:>9.3} {:>8.4} | {sdf}",
-                name, t.n, t.rate_hz, t.cop.area_cm2, t.cop.mean_speed_cm_s, t.cop.mean_freq_hz,
+                "{:<28} {:>6} {:>7} {:>9.4} {:>9.4} {:>8.4} | {:>7.3} {:>8.3} {:>9.3} {:>8.4} | {sdf}",
+                name, t.n, rate_cell(t.rate_hz), t.cop.area_cm2, t.cop.mean_speed_cm_s, t.cop.mean_freq_hz,
                 t.ap.rms_mm, t.ap.range_mm, t.ap.mean_speed_mm_s, t.ap.mean_freq_hz
             );
         }

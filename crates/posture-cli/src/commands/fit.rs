@@ -87,15 +87,15 @@ pub struct FitFlags {
     /// ML COP column (csv/tsv).
     #[arg(long, value_name = "COL")]
     pub cop_ml: Option<String>,
-    /// Unit of the COP columns (csv/tsv).
-    #[arg(long, value_enum, default_value = "mm")]
-    pub units: LengthUnit,
+    /// Unit of the COP columns (csv/tsv) [default: mm].
+    #[arg(long, value_enum)]
+    pub units: Option<LengthUnit>,
     /// Sampling rate of csv/tsv recordings, Hz (instead of a time column).
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
-    /// Force platform of a C3D file (1 = the first).
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
-    pub plate: u16,
+    /// Force platform of a C3D file (1 = the first) [default: 1].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub plate: Option<u16>,
 }
 
 /// The names of the fit's parameters (the names of their settings).
@@ -186,7 +186,7 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
             columns: CopColumns::Cop {
                 ap: ap.clone(),
                 ml: ml.clone(),
-                units: f.units,
+                units: f.units.unwrap_or(LengthUnit::Mm),
             },
             rate: match f.rate {
                 Some(r) => RateSource::Fixed(r),
@@ -194,11 +194,31 @@ fn read_trial(f: &FitFlags, path: &std::path::Path) -> anyhow::Result<RecordedTr
             },
         })
     };
-    let rec = match f.format.unwrap_or_else(|| detect_format(path)) {
+    posture_io::forceplate::check_file(path)?;
+    let format = f.format.unwrap_or_else(|| detect_format(path));
+    // A reading option that does not apply to the file's format is refused, not ignored.
+    for (flag, value, table) in [
+        ("--cop-ap", f.cop_ap.clone(), true),
+        ("--cop-ml", f.cop_ml.clone(), true),
+        (
+            "--units",
+            f.units.map(|u| format!("{u:?}").to_lowercase()),
+            true,
+        ),
+        ("--rate", f.rate.map(|r| r.to_string()), true),
+        ("--plate", f.plate.map(|p| p.to_string()), false),
+    ] {
+        if let Some(value) = value {
+            posture_io::forceplate::check_option_applies(path, format, flag, value, table)?;
+        }
+    }
+    let rec = match format {
         FileFormat::Bds => read_bds(path)?,
         FileFormat::Csv => read_table(path, &table(Delimiter::Comma)?)?,
         FileFormat::Tsv => read_table(path, &table(Delimiter::Tab)?)?,
-        FileFormat::C3d => posture_io::forceplate::read_c3d(path, f.plate as usize)?,
+        FileFormat::C3d => {
+            posture_io::forceplate::read_c3d(path, usize::from(f.plate.unwrap_or(1)))?
+        }
     };
     Ok(rec.into_recorded_trial())
 }

@@ -54,6 +54,7 @@ pub fn read_bds(path: &Path) -> Result<CopRecording> {
 /// [`ForcePlateError::Header`] (another header), and those of
 /// [`super::parse_table`].
 pub fn parse_bds(text: &str, source: &Path) -> Result<CopRecording> {
+    let text = super::without_bom(text);
     let first = text.lines().next().unwrap_or("").trim_end_matches('\r');
     let fields: Vec<&str> = first.split('\t').map(str::trim).collect();
     if fields != BDS_HEADER {

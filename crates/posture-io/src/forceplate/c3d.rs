@@ -386,7 +386,10 @@ pub fn parse_c3d(bytes: &[u8], source: &Path, plate: usize) -> Result<CopRecordi
     if !(rate.is_finite() && rate > 0.0) {
         return Err(err(
             "ANALOG:RATE",
-            format!("{rate}: a sampling rate > 0 Hz is needed"),
+            format!(
+                "{}: a sampling rate > 0 Hz is needed",
+                posture_core::Num(rate)
+            ),
         ));
     }
 

@@ -57,11 +57,14 @@ impl CopRecording {
         ml_m: Vec<f64>,
     ) -> Result<Self> {
         let source = source.into();
-        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= MAX_RATE_HZ) {
             return Err(ForcePlateError::invalid(
                 "rate",
                 rate_hz,
-                "a finite sampling rate > 0 Hz",
+                format!(
+                    "a sampling rate in (0, {}] Hz (MAX_RATE_HZ)",
+                    posture_core::Num(MAX_RATE_HZ)
+                ),
             ));
         }
         let record = |message: String| ForcePlateError::Record {
@@ -85,7 +88,7 @@ impl CopRecording {
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
                 return Err(record(format!(
                     "{axis}[{i}] = {} is not a finite COP position",
-                    v[i]
+                    posture_core::Num(v[i])
                 )));
             }
         }
@@ -116,6 +119,12 @@ pub const MIN_SAMPLES: usize = 3;
 /// dropped sample doubles one step). Time columns printed with too few decimals for this can be
 /// overridden with an explicit rate.
 pub const RATE_REL_TOL: f64 = 0.01;
+
+/// Largest sampling rate of a recording, Hz. Force plates sample at 10 Hz to 10 kHz and C3D
+/// analog channels at most about 100 kHz; a larger rate is a corrupt header (`ANALOG:RATE =
+/// 3e38`) or a typo (`--rate 1e308`), and made the speeds and frequencies of the analysis
+/// absurd (a 1e308 Hz rate printed a 300-digit speed).
+pub const MAX_RATE_HZ: f64 = 1e6;
 
 /// The posturography of one recording (ARCHITECTURE.md §8): planar measures, the AP statistics and
 /// the AP stabilogram diffusion fit.
@@ -226,6 +235,65 @@ pub enum FileFormat {
     C3d,
 }
 
+impl FileFormat {
+    /// The name of `--format` and Python's `format=` (`bds`, `csv`, `tsv`, `c3d`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bds => "bds",
+            Self::Csv => "csv",
+            Self::Tsv => "tsv",
+            Self::C3d => "c3d",
+        }
+    }
+
+    /// It is a table whose columns, unit, time column or rate the reader is told
+    /// ([`TableOptions`]): CSV and TSV. BDS and C3D files record their own.
+    pub fn takes_table_options(self) -> bool {
+        matches!(self, Self::Csv | Self::Tsv)
+    }
+}
+
+/// Refuse a reading option given for a file whose format does not take it, instead of
+/// ignoring it: `table_option` is one of the [`TableOptions`] (columns, units, time, rate:
+/// csv/tsv only), else it is the C3D force platform (c3d only). `name` is the option as the
+/// front end spells it (`--rate`, `rate`), `value` its value as given.
+///
+/// # Errors
+/// [`ForcePlateError::InvalidOption`] naming the option, its value, the file and its format.
+pub fn check_option_applies(
+    path: &Path,
+    format: FileFormat,
+    name: &str,
+    value: impl std::fmt::Display,
+    table_option: bool,
+) -> Result<()> {
+    let applies = if table_option {
+        format.takes_table_options()
+    } else {
+        format == FileFormat::C3d
+    };
+    if applies {
+        return Ok(());
+    }
+    let (what, own) = if table_option {
+        (
+            "csv/tsv files",
+            "which records its own columns, unit and sampling rate",
+        )
+    } else {
+        ("c3d files", "which has no force platforms")
+    };
+    Err(ForcePlateError::invalid(
+        name,
+        value,
+        format!(
+            "an option of {what} only; {} is read as {} ({own}; give the format if it is another)",
+            path.display(),
+            format.name()
+        ),
+    ))
+}
+
 /// The format of a file when none is given: C3D for a `.c3d` name or a C3D header
 /// ([`is_c3d`]), BDS when the first line is [`BDS_HEADER`], else CSV for a `.csv` name and TSV
 /// otherwise. An unreadable file is TSV here; reading it then names the error.
@@ -240,7 +308,11 @@ pub fn detect_format(path: &Path) -> FileFormat {
         let _ = f.take(4096).read_to_end(&mut head);
     }
     let text = String::from_utf8_lossy(&head);
-    let first = text.lines().next().unwrap_or("").trim_end_matches('\r');
+    let first = without_bom(&text)
+        .lines()
+        .next()
+        .unwrap_or("")
+        .trim_end_matches('\r');
     let fields: Vec<&str> = first.split('\t').map(str::trim).collect();
     if fields == BDS_HEADER {
         FileFormat::Bds
@@ -251,6 +323,32 @@ pub fn detect_format(path: &Path) -> FileFormat {
         FileFormat::Csv
     } else {
         FileFormat::Tsv
+    }
+}
+
+/// `text` without a leading UTF-8 byte order mark (which editors on Windows write; the BDS,
+/// CSV and TSV readers accept it).
+pub(crate) fn without_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
+/// A recording's path exists and is not a directory: checked first by the front ends, so
+/// that a missing file or a directory is named as such (before its format is guessed from
+/// its contents, which a missing file does not have).
+///
+/// # Errors
+/// [`ForcePlateError::Io`] naming the file: not found, not accessible, or a directory.
+pub fn check_file(path: &Path) -> Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(ForcePlateError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("is a directory, not a recording file"),
+        }),
+        Ok(_) => Ok(()),
+        Err(source) => Err(ForcePlateError::Io {
+            path: path.to_path_buf(),
+            source,
+        }),
     }
 }
 

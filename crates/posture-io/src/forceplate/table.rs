@@ -139,6 +139,7 @@ pub fn read_table(path: &Path, options: &TableOptions) -> Result<CopRecording> {
 /// [`ForcePlateError::Record`] (fewer than 3 samples, a non-constant or non-increasing time
 /// column), [`ForcePlateError::InvalidOption`] (a rate or offset that is not finite).
 pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<CopRecording> {
+    let text = super::without_bom(text);
     let path = source.to_path_buf();
     let delim = options.delimiter.char();
     let split = |line: &str| -> Vec<String> {
@@ -199,11 +200,14 @@ pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<
     };
     let time_col = match &options.rate {
         RateSource::Fixed(r) => {
-            if !(r.is_finite() && *r > 0.0) {
+            if !(r.is_finite() && *r > 0.0 && *r <= super::MAX_RATE_HZ) {
                 return Err(ForcePlateError::invalid(
                     "rate",
                     r,
-                    "a finite sampling rate > 0 Hz",
+                    format!(
+                        "a sampling rate in (0, {}] Hz (MAX_RATE_HZ)",
+                        posture_core::Num(super::MAX_RATE_HZ)
+                    ),
                 ));
             }
             None

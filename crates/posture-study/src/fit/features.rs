@@ -90,8 +90,11 @@ pub fn sway_features(cop_m: &[f64], rate_hz: f64, lowpass_hz: Option<f64>) -> Re
     if record_s <= SDF_GRID_MAX_S {
         return Err(StudyError::invalid(
             "recording",
-            format!("{record_s} s"),
-            format!("longer than the SDF comparison's longest lag, {SDF_GRID_MAX_S} s"),
+            format!("{} s", posture_core::Num(record_s)),
+            format!(
+                "a recording longer than the SDF comparison's longest lag, {SDF_GRID_MAX_S} s \
+                 (this one is too short)"
+            ),
         ));
     }
     let ax = cop_axis_metrics(x, rate_hz)?;

@@ -68,6 +68,7 @@ use argmin::solver::neldermead::NelderMead;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError};
+use posture_core::Num;
 use posture_sim::scenario::{NoiseInput, Scenario};
 use search::{EndSearch, Problem, Search, SearchState};
 
@@ -241,8 +242,11 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
         if (t.rate_hz - rate).abs() > 1e-6 * rate {
             return Err(StudyError::invalid(
                 "recording rate",
-                format!("{} Hz ({})", t.rate_hz, t.name),
-                format!("the simulation's rate 1/dt = {rate} Hz (set the scenario's dt to 1/rate)"),
+                format!("{} Hz ({})", Num(t.rate_hz), t.name),
+                format!(
+                    "the simulation's rate 1/dt = {} Hz (set the scenario's dt to 1/rate)",
+                    Num(rate)
+                ),
             ));
         }
     }
@@ -251,7 +255,7 @@ fn check_settings(base: &Scenario, settings: &FitSettings, trials: &[RecordedTri
         if !ok {
             return Err(StudyError::invalid(
                 format!("bounds of {}", p.name()),
-                format!("{lo}:{hi}"),
+                format!("{}:{}", Num(lo), Num(hi)),
                 "finite LO < HI (LO > 0 for a log-scale parameter)",
             ));
         }
