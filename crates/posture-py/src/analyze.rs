@@ -4,14 +4,13 @@
 
 use std::path::PathBuf;
 
-use numpy::{AllowTypeChange, PyArrayLike1};
 use posture_io::forceplate::{
     analyze_recording, detect_format, read_bds, read_c3d, read_table, CopColumns, CopRecording,
     Delimiter, FileFormat, ForcePlateError, LengthUnit, RateSource, TableOptions,
 };
 use pyo3::prelude::*;
 
-use crate::convert::{series, to_py};
+use crate::convert::{series, to_py, Int};
 use crate::errors::invalid;
 
 /// Largest `plate`: C3D's FORCE_PLATFORM:USED is a 16-bit signed integer.
@@ -33,10 +32,13 @@ fn io_err(e: ForcePlateError) -> PyErr {
 ///         otherwise.
 ///     plate: the force platform of a C3D file, 1-based (default 1); types 2 and 4; AP is the
 ///         plate's x axis.
-///     cop_ap, cop_ml: COP column names (csv/tsv), in ``units`` (``"m"``, ``"cm"``, ``"mm"``).
+///     cop_ap, cop_ml: COP column names (csv/tsv), in ``units`` (``"m"``, ``"cm"``, ``"mm"``;
+///         default mm).
 ///     forces, moments: 3 column names each (Fx, Fy, Fz in N; Mx, My, Mz in N m; plate x AP).
 ///     origin_offset: (dx, dy, dz) in m, with ``forces``.
 ///     time: time column (s); default: the first column whose name starts with ``time``.
+///     The csv/tsv options (``cop_ap`` ... ``time``, ``rate``) are refused for BDS and C3D
+///     files, and ``plate`` for non-C3D files, as by ``posture-cli analyze``.
 ///
 /// Returns:
 ///     dict with ``file``, ``n``, ``rate_hz``, ``cop`` (``area_cm2``, ``mean_speed_cm_s``,
@@ -51,13 +53,13 @@ fn io_err(e: ForcePlateError) -> PyErr {
 ///         (the message names the file and the field).
 #[pyfunction]
 #[pyo3(signature = (source, *, ml=None, rate=None, format=None, cop_ap=None, cop_ml=None,
-                    forces=None, moments=None, origin_offset=None, units="mm", time=None,
+                    forces=None, moments=None, origin_offset=None, units=None, time=None,
                     plate=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn analyze<'py>(
     py: Python<'py>,
     source: &Bound<'py, PyAny>,
-    ml: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    ml: Option<Bound<'py, PyAny>>,
     rate: Option<f64>,
     format: Option<&str>,
     cop_ap: Option<String>,
@@ -65,33 +67,38 @@ pub fn analyze<'py>(
     forces: Option<[String; 3]>,
     moments: Option<[String; 3]>,
     origin_offset: Option<[f64; 3]>,
-    units: &str,
+    units: Option<&str>,
     time: Option<String>,
-    plate: Option<i64>,
+    plate: Option<Int>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let rec = if let Ok(path) = source.extract::<PathBuf>() {
-        let fmt = match format {
-            Some(f) => f.to_string(),
-            None => match detect_format(&path) {
-                FileFormat::Bds => "bds",
-                FileFormat::Csv => "csv",
-                FileFormat::Tsv => "tsv",
-                FileFormat::C3d => "c3d",
-            }
-            .into(),
-        };
-        if plate.is_some() && fmt != "c3d" {
+    // Invalid values are refused whatever the file (a units of "furlong" is never valid).
+    let units = match units {
+        None => None,
+        Some("m") => Some(LengthUnit::M),
+        Some("cm") => Some(LengthUnit::Cm),
+        Some("mm") => Some(LengthUnit::Mm),
+        Some(other) => return Err(invalid("units", other, "one of \"m\", \"cm\", \"mm\"")),
+    };
+    let plate = match plate {
+        None => None,
+        Some(Int::Small(p @ 1..=MAX_PLATE)) => Some(p as usize),
+        Some(p) => {
             return Err(invalid(
                 "plate",
-                plate.unwrap_or(0),
-                "a force platform of a C3D file; this file is not one (format=\"c3d\" if it is)",
-            ));
+                p,
+                "a force platform number, 1-based (at most 32767, C3D's largest)",
+            ))
         }
-        let delimiter = match fmt.as_str() {
-            "bds" | "c3d" => None,
-            "csv" => Some(Delimiter::Comma),
-            "tsv" => Some(Delimiter::Tab),
-            other => {
+    };
+    let rec = if let Ok(path) = source.extract::<PathBuf>() {
+        posture_io::forceplate::check_file(&path).map_err(io_err)?;
+        let fmt = match format {
+            None => detect_format(&path),
+            Some("bds") => FileFormat::Bds,
+            Some("csv") => FileFormat::Csv,
+            Some("tsv") => FileFormat::Tsv,
+            Some("c3d") => FileFormat::C3d,
+            Some(other) => {
                 return Err(invalid(
                     "format",
                     other,
@@ -99,29 +106,45 @@ pub fn analyze<'py>(
                 ))
             }
         };
-        match delimiter {
-            None if fmt == "c3d" => {
-                let plate = match plate.unwrap_or(1) {
-                    p @ 1..=MAX_PLATE => p as usize,
-                    p => {
-                        return Err(invalid(
-                            "plate",
-                            p,
-                            "a force platform number, 1-based (at most 32767, C3D's largest)",
-                        ))
-                    }
-                };
-                py.allow_threads(|| read_c3d(&path, plate))
-                    .map_err(io_err)?
+        // A reading option that does not apply to the file's format is refused, as the CLI
+        // does (library: check_option_applies).
+        let three = |v: &Option<[String; 3]>| v.as_ref().map(|v| v.join(","));
+        for (name, value, table) in [
+            ("cop_ap", cop_ap.clone(), true),
+            ("cop_ml", cop_ml.clone(), true),
+            ("forces", three(&forces), true),
+            ("moments", three(&moments), true),
+            (
+                "origin_offset",
+                origin_offset.map(|d| format!("{d:?}")),
+                true,
+            ),
+            (
+                "units",
+                units.map(|u| format!("{u:?}").to_lowercase()),
+                true,
+            ),
+            ("time", time.clone(), true),
+            ("rate", rate.map(|r| r.to_string()), true),
+            ("plate", plate.map(|p| p.to_string()), false),
+        ] {
+            if let Some(value) = value {
+                posture_io::forceplate::check_option_applies(&path, fmt, name, value, table)
+                    .map_err(io_err)?;
             }
-            None => read_bds(&path).map_err(io_err)?,
-            Some(delimiter) => {
-                let units = match units {
-                    "m" => LengthUnit::M,
-                    "cm" => LengthUnit::Cm,
-                    "mm" => LengthUnit::Mm,
-                    other => return Err(invalid("units", other, "one of \"m\", \"cm\", \"mm\"")),
+        }
+        match fmt {
+            FileFormat::C3d => py
+                .allow_threads(|| read_c3d(&path, plate.unwrap_or(1)))
+                .map_err(io_err)?,
+            FileFormat::Bds => read_bds(&path).map_err(io_err)?,
+            FileFormat::Csv | FileFormat::Tsv => {
+                let delimiter = if fmt == FileFormat::Csv {
+                    Delimiter::Comma
+                } else {
+                    Delimiter::Tab
                 };
+                let units = units.unwrap_or(LengthUnit::Mm);
                 let columns = match (cop_ap, cop_ml, forces, moments) {
                     (Some(ap), Some(ml), None, None) => CopColumns::Cop { ap, ml, units },
                     (None, None, Some(forces), Some(moments)) => CopColumns::ForcesMoments {
@@ -153,7 +176,7 @@ pub fn analyze<'py>(
             }
         }
     } else {
-        let ap: PyArrayLike1<'py, f64, AllowTypeChange> = source.extract()?;
+        let ap = crate::convert::real_array1("source", source)?;
         let Some(ml) = ml else {
             return Err(invalid(
                 "ml",
@@ -168,6 +191,7 @@ pub fn analyze<'py>(
                 "the sampling rate in Hz, with arrays",
             ));
         };
+        let ml = crate::convert::real_array1("ml", &ml)?;
         CopRecording::new("<arrays>", rate, series(&ap), series(&ml)).map_err(io_err)?
     };
     let a = py

@@ -3,7 +3,7 @@
 
 use nalgebra::Vector4;
 use numpy::ndarray::{Array1, Array2};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLike1};
+use numpy::{IntoPyArray, PyArray2};
 use posture_model::{Body, DelaySteps, DiscreteModel, Units};
 use posture_mpc::nqr::{horizon_steps, Start};
 use posture_mpc::{NqrSettings, NqrSolver, NqrWeights};
@@ -176,32 +176,49 @@ pub fn augmented_system<'py>(
 ///     ValueError: invalid parameters (the message names which).
 ///     SolverError: the LQR design of the cold start has no solution.
 ///
-/// One solve at a time per object (it keeps the warm start): a second thread calling
-/// :meth:`solve` on the same object meanwhile gets a RuntimeError; use one object per thread.
-#[pyclass(name = "Nqr", module = "posture")]
+/// Thread-safe: one solve at a time per object (it keeps the warm start), so a second
+/// thread calling :meth:`solve` on the same object waits for the first (with the GIL
+/// released); use one object per thread to solve in parallel.
+#[pyclass(name = "Nqr", module = "posture", frozen)]
 pub struct PyNqr {
-    solver: NqrSolver,
+    /// The solver and its warm start, locked by each call (the object is shared by threads).
+    solver: std::sync::Mutex<NqrSolver>,
     units: Units,
     body: Body,
     dt: f64,
     horizon: f64,
 }
 
+impl PyNqr {
+    /// The solver, locked (a solve that panicked leaves it usable: its state is rebuilt by
+    /// the next cold start).
+    fn solver(&self) -> std::sync::MutexGuard<'_, NqrSolver> {
+        self.solver
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
 #[pymethods]
 impl PyNqr {
     #[new]
-    #[pyo3(signature = (body = None, dt = 0.01, q = 10.0, r1 = 1.0, r2 = 1.0, p = 4, horizon = 4.0))]
+    #[pyo3(signature = (body = None, dt = 0.01, q = 10.0, r1 = 1.0, r2 = 1.0, p = crate::convert::Int::Small(4), horizon = 4.0),
+           text_signature = "(body=None, dt=0.01, q=10.0, r1=1.0, r2=1.0, p=4, horizon=4.0)")]
     fn new(
         body: Option<&Bound<'_, PyAny>>,
         dt: f64,
         q: f64,
         r1: f64,
         r2: f64,
-        p: i64,
+        p: crate::convert::Int,
         horizon: f64,
     ) -> PyResult<Self> {
         let body = body_arg(body)?;
-        let p = u32::try_from(p).map_err(|_| {
+        let small = match &p {
+            crate::convert::Int::Small(v) => u32::try_from(*v).ok(),
+            crate::convert::Int::Huge(_) => None,
+        };
+        let p = small.ok_or_else(|| {
             invalid(
                 "p",
                 p,
@@ -219,7 +236,7 @@ impl PyNqr {
         let solver =
             NqrSolver::new(&model, weights, n, gain, NqrSettings::default()).map_err(mpc_err)?;
         Ok(Self {
-            solver,
+            solver: std::sync::Mutex::new(solver),
             units,
             body,
             dt,
@@ -255,13 +272,13 @@ impl PyNqr {
     /// Releases the GIL while it solves.
     #[pyo3(signature = (x0, *, warm = false, backend = "auto"))]
     fn solve<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
-        x0: PyArrayLike1<'py, f64, AllowTypeChange>,
+        x0: &Bound<'py, PyAny>,
         warm: bool,
         backend: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let x0 = state4("x0", &x0)?;
+        let x0 = state4("x0", &crate::convert::real_array1("x0", x0)?)?;
         posture_sim::limits::check_state("x0", &x0).map_err(crate::errors::sim_err)?;
         let x = self.units.state_to_nd(&Vector4::from(x0));
         let start = if warm { Start::Warm } else { Start::Cold };
@@ -272,9 +289,9 @@ impl PyNqr {
                 "one of auto, newton, clarabel",
             ));
         }
-        let solver = &mut self.solver;
         let sol = py
             .allow_threads(|| {
+                let mut solver = self.solver();
                 match backend {
                     "newton" => solver.solve_newton(&x, start),
                     "clarabel" => solver.solve_clarabel(&x),
@@ -304,14 +321,14 @@ impl PyNqr {
     }
 
     /// Forget the previous solution (the next ``warm=True`` solve starts cold).
-    fn reset(&mut self) {
-        self.solver.clear_warm_start();
+    fn reset(&self, py: Python<'_>) {
+        py.allow_threads(|| self.solver().clear_warm_start());
     }
 
     /// Number of decisions ``N = horizon / dt``.
     #[getter]
     fn horizon_steps(&self) -> usize {
-        self.solver.horizon()
+        self.solver().horizon()
     }
 
     /// Look-ahead, s.
@@ -337,23 +354,23 @@ impl PyNqr {
     /// Weights: dict ``q``, ``r1``, ``r2``, ``p``.
     #[getter]
     fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, self.solver.weights())
+        to_py(py, self.solver().weights())
     }
 
     /// The cold-start gain (the LQR gain of the same ``q, r1, r2``), (2, 4), dimensionless.
     #[getter]
     fn cold_gain<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, self.solver.cold_gain())
+        matrix(py, self.solver().cold_gain())
     }
 
     /// The solver settings as a dict (``newton``, ``line_search``, ``fallback``, ...).
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, self.solver.settings())
+        to_py(py, self.solver().settings())
     }
 
     fn __repr__(&self) -> String {
-        let w = self.solver.weights();
+        let w = self.solver().weights().clone();
         format!(
             "Nqr(body={:?}, dt={}, q={}, r1={}, r2={}, p={}, horizon={})",
             self.body.name,

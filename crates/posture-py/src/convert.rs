@@ -89,6 +89,29 @@ pub fn series(a: &PyArrayLike1<'_, f64, AllowTypeChange>) -> Vec<f64> {
     a.as_array().to_vec()
 }
 
+/// `obj` as a 1-D array of reals: a complex array (or a list with a complex number) is a
+/// `ValueError` naming `name`, where numpy's conversion would drop the imaginary parts with
+/// only a warning.
+pub fn real_array1<'py>(
+    name: &str,
+    obj: &Bound<'py, PyAny>,
+) -> PyResult<PyArrayLike1<'py, f64, AllowTypeChange>> {
+    let complex = obj
+        .py()
+        .import("numpy")?
+        .call_method1("iscomplexobj", (obj,))?
+        .is_truthy()?;
+    if complex {
+        let shown = obj.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+        return Err(invalid(
+            name,
+            shown.chars().take(80).collect::<String>(),
+            "real numbers (a complex array is not truncated to its real part)",
+        ));
+    }
+    obj.extract()
+}
+
 /// A state `[θ1, θ2, θ̇1, θ̇2]` from a 1-D array-like of 4 numbers.
 pub fn state4(name: &str, a: &PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<[f64; 4]> {
     let v = a.as_array();
@@ -102,7 +125,50 @@ pub fn state4(name: &str, a: &PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResul
     Ok([v[0], v[1], v[2], v[3]])
 }
 
-/// A non-negative Python integer as `usize` (a `ValueError` naming `name` otherwise).
-pub fn count(name: &str, v: i64, valid: &str) -> PyResult<usize> {
-    usize::try_from(v).map_err(|_| invalid(name, v, valid))
+/// A Python integer keyword of any size: one beyond `i64` is kept as its text, so that the
+/// range check names the keyword in a `ValueError` instead of pyo3 raising an unnamed
+/// `OverflowError` while extracting it.
+#[derive(Debug, Clone)]
+pub enum Int {
+    /// An integer in `i64`.
+    Small(i64),
+    /// A larger one (positive or negative), as Python writes it.
+    Huge(String),
+}
+
+impl<'py> FromPyObject<'py> for Int {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        match ob.extract::<i64>() {
+            Ok(v) => Ok(Int::Small(v)),
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(ob.py()) => {
+                Ok(Int::Huge(ob.str()?.to_string()))
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
+impl From<i64> for Int {
+    fn from(v: i64) -> Self {
+        Int::Small(v)
+    }
+}
+
+impl std::fmt::Display for Int {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Int::Small(v) => write!(f, "{v}"),
+            Int::Huge(t) => f.write_str(t),
+        }
+    }
+}
+
+/// A non-negative Python integer as `usize` (a `ValueError` naming `name`, its value and
+/// `valid` otherwise: negative, or beyond 64 bits).
+pub fn count(name: &str, v: impl Into<Int>, valid: &str) -> PyResult<usize> {
+    let v = v.into();
+    match v {
+        Int::Small(i) => usize::try_from(i).map_err(|_| invalid(name, i, valid)),
+        Int::Huge(_) => Err(invalid(name, &v, valid)),
+    }
 }

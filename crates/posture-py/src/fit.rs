@@ -8,7 +8,7 @@ use posture_study::fit::{fit as sim_fit, FitParam, FitSettings, ObjectiveWeights
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{series, to_py};
+use crate::convert::{count, series, to_py, Int};
 use crate::errors::{invalid, study_err};
 use crate::interrupt::run_interruptible;
 use crate::scenario::PyScenario;
@@ -75,7 +75,7 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
 ///     KeyboardInterrupt: Ctrl-C (the fit stops after the evaluation in progress).
 #[pyfunction]
 #[pyo3(signature = (recordings, scenario=None, *, params=None,
-                    seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None,
+                    seeds=Int::Small(10), budget=Int::Small(60), threads=Int::Small(0), lowpass_hz=10.0, bounds=None,
                     rms_weight=1.0, speed_weight=1.0, height=None, mass=None,
                     search_tolerance=Some(posture_study::fit::DEFAULT_SEARCH_TOLERANCE)),
        text_signature = "(recordings, scenario=None, *, params=None, seeds=10, budget=60, threads=0, lowpass_hz=10.0, bounds=None, rms_weight=1.0, speed_weight=1.0, height=None, mass=None, search_tolerance=0.001)")]
@@ -85,9 +85,9 @@ pub fn fit<'py>(
     recordings: Vec<Bound<'py, PyAny>>,
     scenario: Option<PyRef<'py, PyScenario>>,
     params: Option<Vec<String>>,
-    seeds: usize,
-    budget: usize,
-    threads: usize,
+    seeds: Int,
+    budget: Int,
+    threads: Int,
     lowpass_hz: f64,
     bounds: Option<std::collections::HashMap<String, (f64, f64)>>,
     rms_weight: f64,
@@ -132,9 +132,16 @@ pub fn fit<'py>(
     let settings = FitSettings {
         params,
         bounds,
-        seeds,
-        budget,
-        threads,
+        seeds: count("seeds", seeds, "a number of seeds >= 1")?,
+        budget: count(
+            "budget",
+            budget,
+            &format!(
+                "a whole number of evaluations in [1, {}]",
+                posture_study::fit::MAX_BUDGET
+            ),
+        )?,
+        threads: count("threads", threads, "an integer >= 0 (0: one per core)")?,
         lowpass_hz: (lowpass_hz != 0.0).then_some(lowpass_hz),
         weights: ObjectiveWeights {
             rms: rms_weight,

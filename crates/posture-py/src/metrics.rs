@@ -6,7 +6,7 @@ use posture_metrics::{
 };
 use pyo3::prelude::*;
 
-use crate::convert::{count, series, to_py};
+use crate::convert::{count, series, to_py, Int};
 use crate::errors::metrics_err;
 
 /// Sway norms and energy of one joint (the first paper's Table III-IV metrics).
@@ -124,7 +124,8 @@ pub fn sdf<'py>(
 ///     ValueError: mismatched or non-finite arrays, lags not increasing, an option that leaves
 ///         too few points or no admissible breakpoint.
 #[pyfunction]
-#[pyo3(signature = (lags_s, msd_mm2, *, fit_min_lag = None, fit_max_lag = None, breakpoint_min = None, breakpoint_max = None, min_points_per_region = 3))]
+#[pyo3(signature = (lags_s, msd_mm2, *, fit_min_lag = None, fit_max_lag = None, breakpoint_min = None, breakpoint_max = None, min_points_per_region = Int::Small(3)),
+       text_signature = "(lags_s, msd_mm2, *, fit_min_lag=None, fit_max_lag=None, breakpoint_min=None, breakpoint_max=None, min_points_per_region=3)")]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_sdf<'py>(
     py: Python<'py>,
@@ -134,7 +135,7 @@ pub fn fit_sdf<'py>(
     fit_max_lag: Option<f64>,
     breakpoint_min: Option<f64>,
     breakpoint_max: Option<f64>,
-    min_points_per_region: i64,
+    min_points_per_region: Int,
 ) -> PyResult<Bound<'py, PyAny>> {
     let options = SdfFitOptions {
         fit_min_lag_s: fit_min_lag,

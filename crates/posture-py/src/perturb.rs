@@ -6,7 +6,7 @@ use posture_sim::{ControllerKind, Perturbation};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{count, to_py};
+use crate::convert::{count, to_py, Int};
 use crate::errors::{invalid, sim_err};
 use crate::scenario::{scenario_arg, PyScenario};
 
@@ -101,7 +101,8 @@ pub fn perturbations(v: &Bound<'_, PyAny>) -> PyResult<Vec<Perturbation>> {
 /// Raises:
 ///     ValueError: invalid input, naming the parameter.
 #[pyfunction]
-#[pyo3(signature = (scenario = None, *, channel, magnitudes, kind = "pulse", duration = 0.2, start = 1.0, frequency = None, controllers = vec!["lqr".to_string(), "nqr".to_string()], seeds = 1, window = 4.0, run_duration = None, threads = 0))]
+#[pyo3(signature = (scenario = None, *, channel, magnitudes, kind = "pulse", duration = 0.2, start = 1.0, frequency = None, controllers = vec!["lqr".to_string(), "nqr".to_string()], seeds = Int::Small(1), window = 4.0, run_duration = None, threads = Int::Small(0)),
+       text_signature = "(scenario=None, *, channel, magnitudes, kind='pulse', duration=0.2, start=1.0, frequency=None, controllers=..., seeds=1, window=4.0, run_duration=None, threads=0)")]
 #[allow(clippy::too_many_arguments)]
 pub fn perturb_sweep<'py>(
     py: Python<'py>,
@@ -113,10 +114,10 @@ pub fn perturb_sweep<'py>(
     start: f64,
     frequency: Option<f64>,
     controllers: Vec<String>,
-    seeds: i64,
+    seeds: Int,
     window: f64,
     run_duration: Option<f64>,
-    threads: i64,
+    threads: Int,
 ) -> PyResult<Bound<'py, PyDict>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;
     let seeds = count("seeds", seeds, "an integer >= 1")?;

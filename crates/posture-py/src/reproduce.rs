@@ -12,7 +12,7 @@ use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::count;
+use crate::convert::{count, Int};
 use crate::errors::{internal, invalid, io_err, study_err};
 use crate::interrupt::run_interruptible;
 
@@ -88,7 +88,7 @@ fn thresholds(values: Option<HashMap<String, f64>>) -> PyResult<Thresholds> {
 ///     OSError: the report cannot be written.
 ///     KeyboardInterrupt: Ctrl-C (the study stops; nothing is written).
 #[pyfunction]
-#[pyo3(signature = (out_dir=None, *, paper="all", seeds=None, quick=false, threads=0,
+#[pyo3(signature = (out_dir=None, *, paper="all", seeds=None, quick=false, threads=Int::Small(0),
                     fit_budget=None, recordings=None,
                     thresholds=None, claims=None),
        text_signature = "(out_dir=None, *, paper='all', seeds=None, quick=False, threads=0, fit_budget=None, recordings=None, thresholds=None, claims=None)")]
@@ -97,10 +97,10 @@ pub fn reproduce<'py>(
     py: Python<'py>,
     out_dir: Option<PathBuf>,
     paper: &str,
-    seeds: Option<i64>,
+    seeds: Option<Int>,
     quick: bool,
-    threads: i64,
-    fit_budget: Option<i64>,
+    threads: Int,
+    fit_budget: Option<Int>,
     recordings: Option<PathBuf>,
     thresholds: Option<HashMap<String, f64>>,
     claims: Option<Vec<String>>,

@@ -1,6 +1,5 @@
 //! `posture.Scenario`: a validated closed-loop scenario (the library's `Scenario`).
 
-use numpy::{AllowTypeChange, PyArrayLike1};
 use posture_sim::settings::{Value, SETTINGS};
 use posture_sim::{Overrides, Scenario};
 use pyo3::exceptions::PyTypeError;
@@ -30,9 +29,13 @@ pub fn overrides(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Overrides> {
             match key.as_str() {
                 "body" => body = Some(body_arg(Some(&value))?),
                 "initial_state" => {
-                    let x: PyArrayLike1<'_, f64, AllowTypeChange> = value
-                        .extract()
-                        .map_err(|_| invalid("initial_state", value.to_string(), "four numbers"))?;
+                    let x = crate::convert::real_array1("initial_state", &value).map_err(|e| {
+                        if e.is_instance_of::<pyo3::exceptions::PyValueError>(value.py()) {
+                            e
+                        } else {
+                            invalid("initial_state", value.to_string(), "four numbers")
+                        }
+                    })?;
                     initial_state = Some(state4("initial_state", &x)?);
                 }
                 "perturbations" => perturbation = Some(crate::perturb::perturbations(&value)?),

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 use serde::{Deserialize, Serialize};
 
-use crate::convert::{columns, count, rows, to_py};
+use crate::convert::{columns, count, rows, to_py, Int};
 use crate::errors::sim_err;
 use crate::interrupt::run_interruptible;
 use crate::scenario::{scenario_arg, PyScenario};
@@ -404,11 +404,11 @@ fn summaries(
 ///     ValueError: an invalid scenario or a negative ``threads``.
 ///     SolverError: as :func:`simulate`.
 #[pyfunction]
-#[pyo3(signature = (scenarios, threads = 0))]
+#[pyo3(signature = (scenarios, threads = Int::Small(0)), text_signature = "(scenarios, threads=0)")]
 pub fn simulate_many<'py>(
     py: Python<'py>,
     scenarios: Vec<PyRef<'py, PyScenario>>,
-    threads: i64,
+    threads: Int,
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;
     let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
@@ -434,12 +434,12 @@ pub fn simulate_many<'py>(
 ///     ValueError: an invalid scenario, ``n < 1`` or a negative ``threads``.
 ///     SolverError: as :func:`simulate`.
 #[pyfunction]
-#[pyo3(signature = (scenario, n, threads = 0))]
+#[pyo3(signature = (scenario, n, threads = Int::Small(0)), text_signature = "(scenario, n, threads=0)")]
 pub fn simulate_ensemble<'py>(
     py: Python<'py>,
     scenario: PyRef<'py, PyScenario>,
-    n: i64,
-    threads: i64,
+    n: Int,
+    threads: Int,
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;
     let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;

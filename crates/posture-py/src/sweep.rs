@@ -8,7 +8,7 @@ use posture_sim::{RunOutcome, Scenario};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 
-use crate::convert::count;
+use crate::convert::{count, Int};
 use crate::errors::sim_err;
 use crate::interrupt::run_interruptible_polling;
 use crate::scenario::PyScenario;
@@ -23,11 +23,11 @@ use crate::simulate::result_object;
 /// :func:`simulate`) with the attribute ``scenario_index`` set to its position; the scenarios
 /// not yet started when one fails are skipped.
 #[pyfunction]
-#[pyo3(signature = (scenarios, threads = 0, progress = None))]
+#[pyo3(signature = (scenarios, threads = Int::Small(0), progress = None), text_signature = "(scenarios, threads=0, progress=None)")]
 pub fn _simulate_indexed<'py>(
     py: Python<'py>,
     scenarios: Vec<PyRef<'py, PyScenario>>,
-    threads: i64,
+    threads: Int,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = count("threads", threads, "an integer >= 0 (0: one per core)")?;

@@ -421,7 +421,7 @@ def analyze(
     forces: Sequence[str] | None = None,
     moments: Sequence[str] | None = None,
     origin_offset: Sequence[float] | None = None,
-    units: str = "mm",
+    units: str | None = None,
     time: str | None = None,
     plate: int | None = None,
 ) -> dict[str, Any]:
