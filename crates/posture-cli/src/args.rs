@@ -53,7 +53,7 @@ pub enum Command {
     /// ellipse area, resultant speed and mean frequency, AP RMS/range/speed/frequency and the
     /// AP SDF fit; --plot draws the stabilogram and the SDF.
     #[command(after_help = crate::commands::analyze::EXAMPLES)]
-    Analyze(crate::commands::analyze::AnalyzeArgs),
+    Analyze(Box<crate::commands::analyze::AnalyzeArgs>),
     /// List the built-in scenarios (`simulate --scenario NAME`).
     Scenarios,
     /// Poles of the LQR or LQG design of a scenario (--controller lqr|lqg; default the

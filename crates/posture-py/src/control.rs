@@ -370,7 +370,7 @@ impl PyNqr {
     }
 
     fn __repr__(&self) -> String {
-        let w = self.solver().weights().clone();
+        let w = *self.solver().weights();
         format!(
             "Nqr(body={:?}, dt={}, q={}, r1={}, r2={}, p={}, horizon={})",
             self.body.name,
