@@ -27,7 +27,11 @@ fn bad_inputs(dir: &std::path::Path) -> Vec<(Vec<String>, &'static str)> {
         (s(&["--r2", "-1"]), "r2"),
         (s(&["--cop-power", "3"]), "cop_power"),
         (s(&["--horizon", "0"]), "horizon_s"),
-        (s(&["--horizon", "4.005"]), "horizon_s"),
+        // The look-ahead is the NQR's alone (the default LQR does not check it).
+        (
+            s(&["--controller", "nqr", "--horizon", "4.005"]),
+            "horizon_s",
+        ),
         (s(&["--dt", "0"]), "dt"),
         (s(&["--dt", "0.03"]), "nearest valid delays"),
         (s(&["--duration", "-5"]), "duration_s"),
