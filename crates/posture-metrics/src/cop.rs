@@ -45,12 +45,16 @@ pub fn cop_metrics(cop_m: &[f64]) -> Result<CopMetrics> {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CopAxisMetrics {
     /// RMS about the mean, mm (population `1/N`), as [`CopMetrics::rms_mm`].
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub rms_mm: f64,
     /// `max - min`, mm, as [`CopMetrics::range_mm`].
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub range_mm: f64,
     /// Mean speed, mm/s: path length over duration, see [`mean_speed_mm_s`].
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub mean_speed_mm_s: f64,
     /// Mean frequency of Welch's PSD, Hz, see [`mean_frequency_hz`].
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub mean_freq_hz: f64,
 }
 

@@ -45,6 +45,7 @@
 pub mod cop;
 pub mod error;
 pub mod filter;
+pub mod null_nan;
 pub mod planar;
 pub mod psd;
 pub mod sdf;

@@ -10,22 +10,28 @@ use crate::error::{check_series, invalid, Result};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointMetrics {
     /// `(1/N) ||phi||_1 = (1/N) sum_k |phi_k|`, degrees: the mean absolute angle.
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub mean_abs_deg: f64,
     /// `(1/N) ||phi||_2 = (1/N) sqrt(sum_k phi_k^2)`, degrees, exactly as the paper tabulates
     /// it. Not the RMS: it equals `rms_deg / sqrt(N)` and so depends on the record length.
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub l2_over_n_deg: f64,
     /// `||phi||_inf = max_k |phi_k|`, degrees.
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub max_abs_deg: f64,
     /// `sqrt((1/N) sum_k phi_k^2)`, degrees: the RMS about zero (upright), not about the mean.
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub rms_deg: f64,
     /// `sum_k |u_k (phi_{k+1} - phi_k)|`, J (N m rad): the work of the joint torque over each
     /// sampling interval, counted positive whatever its sign (the paper's assumption that
     /// negative work is not recovered). With the torque held over each step (zero-order hold)
     /// `u_k (phi_{k+1} - phi_k)` is the exact work of step `k`; the absolute value is taken per
     /// step, so a sign reversal of the angular velocity within a step is not resolved.
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub energy_j: f64,
     /// Standard deviation about the mean, degrees (population `1/N`, see [`sd_deg`]): the
     /// joint-angle spread that recordings report.
+    #[serde(deserialize_with = "crate::null_nan::f64")]
     pub sd_deg: f64,
 }
 

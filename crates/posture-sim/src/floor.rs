@@ -50,8 +50,10 @@ use crate::scenario::{NoiseInput, Scenario};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PredictabilityFloor {
     /// Ankle (leg angle `θ1`), deg.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub ankle: f64,
     /// Hip (trunk angle `θ2`), deg.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub hip: f64,
 }
 

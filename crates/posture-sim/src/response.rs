@@ -43,26 +43,35 @@ pub struct PerturbationResponse {
     /// The perturbation, in its text form `CHANNEL:KIND:MAGNITUDE:START_S:DURATION_S[:FREQ_HZ]`.
     pub perturbation: String,
     /// Its start, s.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub start_s: f64,
     /// End of the response window, s.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub window_end_s: f64,
     /// Peak ankle angle deviation `θ1`, deg, signed.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub peak_ankle_deg: f64,
     /// Peak hip angle deviation `θ2`, deg, signed.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub peak_hip_deg: f64,
     /// Peak COP excursion, mm, signed (positive anterior).
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub peak_cop_mm: f64,
     /// Time from the start to the ankle peak, s.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub time_to_peak_ankle_s: f64,
     /// Time from the start to the hip peak, s.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub time_to_peak_hip_s: f64,
     /// Time from the start to the COP peak, s.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub time_to_peak_cop_s: f64,
     /// Time from the start until both joints stay inside their settling bands, s.
     pub settling_time_s: Option<f64>,
     /// Noise-only band of the ankle and hip angles (largest pre-perturbation |deviation|), deg.
     pub noise_band_deg: [f64; 2],
     /// `|peak_hip| / |peak_ankle|`.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub hip_ankle_ratio: f64,
 }
 

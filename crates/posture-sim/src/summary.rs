@@ -66,12 +66,15 @@ pub struct SolverStats {
     /// LQR with muscle activation is `"lqr"`).
     pub controller: ControllerKind,
     /// Mean Newton iterations per step (0 for the LQR).
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub newton_iterations_mean: f64,
     /// Steps at which Newton failed and Clarabel was used.
     pub fallbacks: usize,
     /// Mean wall-clock time of the controller per step, µs.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub time_per_step_us: f64,
     /// Longest controller time of one step, µs.
+    #[serde(deserialize_with = "posture_metrics::null_nan::f64")]
     pub max_time_per_step_us: f64,
 }
 

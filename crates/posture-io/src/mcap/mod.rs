@@ -26,7 +26,11 @@
 //! Two metadata records: [`METADATA_RUN`] (written first: the full scenario as JSON and TOML,
 //! the tool, its version and git revision, the units) and [`METADATA_SUMMARY`] (written last:
 //! the summary metrics as JSON, the stabilogram diffusion function `sdf_curve` as JSON when
-//! the run has one, and whether the run was `truncated`, for example by Ctrl-C). Chunks are
+//! the run has one, and whether the run was `truncated`, for example by Ctrl-C). A metric
+//! undefined for the run (a run of one step has no COP speed or frequency; a run that falls
+//! within its first step has no sway metrics) is NaN in Rust and `null` in the summary's JSON
+//! (JSON has no NaN); [`read_run`] reads such a `null` back as NaN, Python's `read_mcap` gives
+//! `None`. Chunks are
 //! zstd-compressed and indexed (summary section with statistics, chunk and metadata indexes),
 //! so the file opens in Foxglove and in the official `mcap` readers.
 
