@@ -47,8 +47,9 @@
 //! `FORCE_PLATFORM` group is hidden from c3dio's force-platform reader (its name is changed,
 //! in a copy of the bytes, to [`RAW_GROUP`] of the same length, found by following the
 //! parameter section's record links), its parameters are read as c3dio parsed them, and
-//! c3dio is called under `catch_unwind`, a panic becoming an error naming the file (the panic
-//! message is still printed on standard error by the default hook). c3dio also reads a
+//! c3dio is called under `catch_unwind`, a panic becoming an error naming the file, with the
+//! panic hook silenced for that call on that thread ([`quiet_panics`]: the user sees only the
+//! clean error, no panic message or backtrace on standard error). c3dio also reads a
 //! truncated data section as a shorter record without error; the frames it returns are
 //! compared with the header's frame count.
 
@@ -130,6 +131,38 @@ pub fn read_c3d(path: &Path, plate: usize) -> Result<CopRecording> {
     parse_c3d(&bytes, path, plate)
 }
 
+thread_local! {
+    /// Set while this thread runs c3dio under [`quiet_panics`].
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Clears [`QUIET`] when dropped (also when the closure unwinds).
+struct QuietGuard(bool);
+
+impl Drop for QuietGuard {
+    fn drop(&mut self) {
+        QUIET.with(|q| q.set(self.0));
+    }
+}
+
+/// `f` under `catch_unwind` with the panic hook silenced for this thread: a panic inside
+/// becomes `Err` and prints nothing. The first call wraps the process's hook (once) in one
+/// that stays silent on a thread inside `quiet_panics` and calls the previous hook otherwise,
+/// so panics elsewhere, on other threads or later, are reported as before.
+fn quiet_panics<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    static WRAP: std::sync::Once = std::sync::Once::new();
+    WRAP.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    let _guard = QuietGuard(QUIET.with(|q| q.replace(true)));
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+}
+
 fn c3d_err(path: &Path, field: &str, message: impl Into<String>) -> ForcePlateError {
     ForcePlateError::C3d {
         path: path.to_path_buf(),
@@ -168,7 +201,7 @@ pub fn parse_c3d(bytes: &[u8], source: &Path, plate: usize) -> Result<CopRecordi
         ));
     };
     copy[at..at + RAW_GROUP.len()].copy_from_slice(RAW_GROUP.as_bytes());
-    let c3d = match std::panic::catch_unwind(|| C3d::from_bytes(&copy).map_err(|e| describe(&e))) {
+    let c3d = match quiet_panics(|| C3d::from_bytes(&copy).map_err(|e| describe(&e))) {
         Ok(Ok(c)) => c,
         Ok(Err((field, message))) => return Err(err(&field, message)),
         Err(panic) => {
