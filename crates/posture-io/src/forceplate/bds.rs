@@ -30,20 +30,21 @@
 
 use std::path::Path;
 
-use super::table::{parse_table, CopColumns, Delimiter, LengthUnit, RateSource, TableOptions};
-use super::{read_text, CopRecording, ForcePlateError, Result};
+use super::table::{CopColumns, Delimiter, LengthUnit, RateSource, TableOptions};
+use super::{open_text, parse_lines, CopRecording, ForcePlateError, Result, TextLines};
 
 /// The exact header of a BDS file (fields separated by tabs).
 pub const BDS_HEADER: [&str; 9] = [
     "Time[s]", "Fx[N]", "Fy[N]", "Fz[N]", "Mx[Nm]", "My[Nm]", "Mz[Nm]", "COPx[cm]", "COPy[cm]",
 ];
 
-/// Read a BDS text file, see [`parse_bds`].
+/// Read a BDS text file, see [`parse_bds`], line by line with the limits of
+/// [`super::read_table`].
 ///
 /// # Errors
 /// As [`parse_bds`], and [`ForcePlateError::Io`] for an unreadable file.
 pub fn read_bds(path: &Path) -> Result<CopRecording> {
-    parse_bds(&read_text(path)?, path)
+    parse_lines(open_text(path)?, path, &bds_options(), true)
 }
 
 /// Parse BDS text: the header must be exactly [`BDS_HEADER`]; AP = `COPx`, ML = `COPy` (cm,
@@ -54,7 +55,16 @@ pub fn read_bds(path: &Path) -> Result<CopRecording> {
 /// [`ForcePlateError::Header`] (another header), and those of
 /// [`super::parse_table`].
 pub fn parse_bds(text: &str, source: &Path) -> Result<CopRecording> {
-    let first = text.lines().next().unwrap_or("").trim_end_matches('\r');
+    parse_lines(
+        TextLines::new(text.as_bytes(), source),
+        source,
+        &bds_options(),
+        true,
+    )
+}
+
+/// `first` (the first line of a file) must be [`BDS_HEADER`].
+pub(crate) fn check_header(first: &str, source: &Path) -> Result<()> {
     let fields: Vec<&str> = first.split('\t').map(str::trim).collect();
     if fields != BDS_HEADER {
         return Err(ForcePlateError::Header {
@@ -67,17 +77,17 @@ pub fn parse_bds(text: &str, source: &Path) -> Result<CopRecording> {
             ),
         });
     }
-    parse_table(
-        text,
-        source,
-        &TableOptions {
-            delimiter: Delimiter::Tab,
-            columns: CopColumns::Cop {
-                ap: "COPx[cm]".into(),
-                ml: "COPy[cm]".into(),
-                units: LengthUnit::Cm,
-            },
-            rate: RateSource::TimeColumn(Some("Time[s]".into())),
+    Ok(())
+}
+
+fn bds_options() -> TableOptions {
+    TableOptions {
+        delimiter: Delimiter::Tab,
+        columns: CopColumns::Cop {
+            ap: "COPx[cm]".into(),
+            ml: "COPy[cm]".into(),
+            units: LengthUnit::Cm,
         },
-    )
+        rate: RateSource::TimeColumn(Some("Time[s]".into())),
+    }
 }

@@ -26,6 +26,7 @@ pub use c3d::{
     is_c3d, looks_like_c3d, parse_c3d, read_c3d, MAX_C3D_BYTES, PLATE_EDGE_MARGIN, RAW_GROUP,
 };
 pub use error::{ForcePlateError, Result};
+pub(crate) use table::parse_lines;
 pub use table::{
     cop_from_forces, parse_table, read_table, CopColumns, Delimiter, LengthUnit, RateSource,
     TableOptions,
@@ -254,9 +255,135 @@ pub fn detect_format(path: &Path) -> FileFormat {
     }
 }
 
-pub(crate) fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| ForcePlateError::Io {
+/// Largest BDS, CSV or TSV file read, bytes (1 GiB; a 9-column BDS file at 100 Hz has about
+/// 100 bytes a row, so this is some 10 million rows). Checked on the file's size before it is
+/// read, and while it is read (a device such as `/dev/zero`, a FIFO or a growing file has no
+/// useful size): it bounds the time spent on a file, the memory being bounded by
+/// [`MAX_LINE_BYTES`] and [`MAX_RECORDING_SAMPLES`] (the text is read line by line, never
+/// whole).
+pub const MAX_TABLE_BYTES: u64 = 1 << 30;
+
+/// Longest line of a BDS, CSV or TSV file, bytes (64 KiB, some 3000 numeric columns): a
+/// line is held whole while it is split, so this bounds the memory of one line (a file
+/// without newlines, such as `/dev/zero`, is refused after this many bytes).
+pub const MAX_LINE_BYTES: usize = 1 << 16;
+
+/// Most samples (rows) of a BDS, CSV or TSV recording (10 million: 27.7 h at 100 Hz, 2.8 h at
+/// 1 kHz). The AP and ML series are held as `f64` (16 bytes a sample, 160 MB here, up to twice
+/// that while they grow), and the analysis works on them: this keeps a recording's peak memory
+/// well under 1 GB.
+pub const MAX_RECORDING_SAMPLES: usize = 10_000_000;
+
+/// The lines of a text (a file or a string), one at a time: 1-based line numbers, the line
+/// without its `\n` and trailing `\r`, at most [`MAX_LINE_BYTES`] each and
+/// [`MAX_TABLE_BYTES`] in all (errors naming the file and the limit past them).
+pub(crate) struct TextLines<R> {
+    reader: R,
+    path: PathBuf,
+    line: usize,
+    bytes: u64,
+    last: Option<(usize, String)>,
+    pending: Option<(usize, String)>,
+}
+
+impl<R: std::io::BufRead> TextLines<R> {
+    pub(crate) fn new(reader: R, path: &Path) -> Self {
+        Self {
+            reader,
+            path: path.to_path_buf(),
+            line: 0,
+            bytes: 0,
+            last: None,
+            pending: None,
+        }
+    }
+
+    /// The next line, `None` at the end.
+    pub(crate) fn next_line(&mut self) -> Result<Option<(usize, String)>> {
+        use std::io::{BufRead, Read};
+        if let Some(p) = self.pending.take() {
+            return Ok(Some(p));
+        }
+        let io = |source| ForcePlateError::Io {
+            path: self.path.clone(),
+            source,
+        };
+        let mut buf = Vec::new();
+        let n = (&mut self.reader)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut buf)
+            .map_err(io)?;
+        if n == 0 {
+            return Ok(None);
+        }
+        self.line += 1;
+        self.bytes += n as u64;
+        let record = |message: String| ForcePlateError::Record {
+            path: self.path.clone(),
+            message,
+        };
+        if self.bytes > MAX_TABLE_BYTES {
+            return Err(record(format!(
+                "more than {MAX_TABLE_BYTES} bytes (MAX_TABLE_BYTES): a BDS, CSV or TSV file \
+                 may have at most that many"
+            )));
+        }
+        if buf.last() == Some(&b'\n') {
+            buf.pop();
+        } else if buf.len() > MAX_LINE_BYTES {
+            return Err(record(format!(
+                "line {}: longer than {MAX_LINE_BYTES} bytes (MAX_LINE_BYTES): a line may have \
+                 at most that many (is this a text table?)",
+                self.line
+            )));
+        }
+        let mut text = String::from_utf8(buf).map_err(|_| {
+            io(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("line {}: stream did not contain valid UTF-8", self.line),
+            ))
+        })?;
+        text.truncate(text.trim_end_matches('\r').len());
+        self.last = Some((self.line, text.clone()));
+        Ok(Some((self.line, text)))
+    }
+
+    /// Make the line just read the next one again.
+    pub(crate) fn push_back(&mut self) {
+        self.pending = self.last.take();
+    }
+}
+
+/// The lines of the file `path` ([`TextLines`]); a regular file larger than
+/// [`MAX_TABLE_BYTES`] is refused before it is read.
+pub(crate) fn open_text(path: &Path) -> Result<TextLines<std::io::BufReader<std::fs::File>>> {
+    let io = |source| ForcePlateError::Io {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if meta.is_file() && meta.len() > MAX_TABLE_BYTES {
+        return Err(ForcePlateError::Record {
+            path: path.to_path_buf(),
+            message: format!(
+                "{} bytes, more than {MAX_TABLE_BYTES} (MAX_TABLE_BYTES): a BDS, CSV or TSV \
+                 file may have at most that many",
+                meta.len()
+            ),
+        });
+    }
+    Ok(TextLines::new(std::io::BufReader::new(file), path))
+}
+
+/// The whole text of the file `path` (a small table such as the BDS subject table), through
+/// [`open_text`] and its limits.
+pub(crate) fn read_text(path: &Path) -> Result<String> {
+    let mut lines = open_text(path)?;
+    let mut text = String::new();
+    while let Some((_, l)) = lines.next_line()? {
+        text.push_str(&l);
+        text.push('\n');
+    }
+    Ok(text)
 }

@@ -1,10 +1,14 @@
 //! Generic delimited tables (CSV, TSV) with a header line naming the columns.
 
+use std::io::BufRead;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{read_text, CopRecording, ForcePlateError, Result, RATE_REL_TOL};
+use super::{
+    open_text, CopRecording, ForcePlateError, Result, TextLines, MAX_RECORDING_SAMPLES,
+    RATE_REL_TOL,
+};
 
 /// Field separator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -120,12 +124,14 @@ pub fn cop_from_forces(f: [f64; 3], m: [f64; 3], origin_offset_m: [f64; 3]) -> O
     (f[2] != 0.0 && ap.is_finite() && ml.is_finite()).then_some((ap, ml))
 }
 
-/// Read a table file, see [`parse_table`].
+/// Read a table file, see [`parse_table`]. The file is read line by line (never whole), at
+/// most [`super::MAX_TABLE_BYTES`] bytes, lines of at most [`super::MAX_LINE_BYTES`], rows of
+/// at most [`MAX_RECORDING_SAMPLES`].
 ///
 /// # Errors
 /// As [`parse_table`], and [`ForcePlateError::Io`] for an unreadable file.
 pub fn read_table(path: &Path, options: &TableOptions) -> Result<CopRecording> {
-    parse_table(&read_text(path)?, path, options)
+    parse_lines(open_text(path)?, path, options, false)
 }
 
 /// Parse a delimited table: the first line that is neither empty nor a `#` comment is the
@@ -136,9 +142,21 @@ pub fn read_table(path: &Path, options: &TableOptions) -> Result<CopRecording> {
 /// # Errors
 /// [`ForcePlateError::Header`] (a column asked for is absent), [`ForcePlateError::Field`]
 /// (text, NaN or infinity in a number, a row with the wrong number of fields, `Fz = 0`),
-/// [`ForcePlateError::Record`] (fewer than 3 samples, a non-constant or non-increasing time
-/// column), [`ForcePlateError::InvalidOption`] (a rate or offset that is not finite).
+/// [`ForcePlateError::Record`] (fewer than 3 samples, more than [`MAX_RECORDING_SAMPLES`], a
+/// line longer than [`super::MAX_LINE_BYTES`], a non-constant or non-increasing time column),
+/// [`ForcePlateError::InvalidOption`] (a rate or offset that is not finite).
 pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<CopRecording> {
+    parse_lines(TextLines::new(text.as_bytes(), source), source, options, false)
+}
+
+/// [`parse_table`] of the lines of `lines`; with `bds_header` the very first line must be
+/// [`super::BDS_HEADER`] ([`super::parse_bds`]).
+pub(crate) fn parse_lines<R: BufRead>(
+    mut lines: TextLines<R>,
+    source: &Path,
+    options: &TableOptions,
+    bds_header: bool,
+) -> Result<CopRecording> {
     let path = source.to_path_buf();
     let delim = options.delimiter.char();
     let split = |line: &str| -> Vec<String> {
@@ -146,18 +164,26 @@ pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<
             .map(|f| f.trim().trim_matches('"').to_string())
             .collect()
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((header_line, header)) = lines.next() else {
+    if bds_header {
+        let first = lines.next_line()?.map(|(_, l)| l).unwrap_or_default();
+        super::bds::check_header(&first, source)?;
+        lines.push_back();
+    }
+    let mut next = || -> Result<Option<(usize, String)>> {
+        while let Some((i, l)) = lines.next_line()? {
+            if !l.trim().is_empty() && !l.trim_start().starts_with('#') {
+                return Ok(Some((i, l)));
+            }
+        }
+        Ok(None)
+    };
+    let Some((header_line, header)) = next()? else {
         return Err(ForcePlateError::Record {
             path,
             message: "no header line: the file is empty".into(),
         });
     };
-    let names = split(header);
+    let names = split(&header);
     let find = |col: &str| -> Result<usize> {
         names
             .iter()
@@ -223,10 +249,20 @@ pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<
         ),
     };
 
-    let (mut ap, mut ml, mut time) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut ap, mut ml) = (Vec::new(), Vec::new());
+    let mut time = TimeSteps::default();
     let mut vals = vec![0.0; value_cols.len()];
-    for (line_no, line) in lines {
-        let fields = split(line);
+    while let Some((line_no, line)) = next()? {
+        if ap.len() == MAX_RECORDING_SAMPLES {
+            return Err(ForcePlateError::Record {
+                path,
+                message: format!(
+                    "more than {MAX_RECORDING_SAMPLES} samples (MAX_RECORDING_SAMPLES): a \
+                     recording may have at most that many"
+                ),
+            });
+        }
+        let fields = split(&line);
         if fields.len() != names.len() {
             return Err(ForcePlateError::Field {
                 path,
@@ -281,55 +317,82 @@ pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<
             }
         }
         if let Some(c) = time_col {
-            time.push((line_no, num(c)?));
+            time.push(line_no, num(c)?);
         }
     }
     let rate_hz = match &options.rate {
         RateSource::Fixed(r) => *r,
-        RateSource::TimeColumn(_) => rate_from_time(&path, &time)?,
+        RateSource::TimeColumn(_) => time.rate(&path)?,
     };
     CopRecording::new(path, rate_hz, ap, ml)
 }
 
-/// The rate of a time column `(line, t)`: `(N - 1) / (t_last - t_first)`, every step within
-/// [`RATE_REL_TOL`] of the first step.
-fn rate_from_time(path: &std::path::Path, time: &[(usize, f64)]) -> Result<f64> {
-    if time.len() < 2 {
-        return Err(ForcePlateError::Record {
-            path: path.to_path_buf(),
-            message: format!(
-                "{} sample(s): a recording needs at least {}",
-                time.len(),
-                super::MIN_SAMPLES
-            ),
-        });
+/// A time column `(line, t)` seen row by row, in constant memory: its first two samples, its
+/// last, its count and the first step that differs from the first step by more than
+/// [`RATE_REL_TOL`].
+#[derive(Default)]
+struct TimeSteps {
+    n: usize,
+    first: f64,
+    second: f64,
+    last: (usize, f64),
+    /// `(line before, line, step)` of the first step off the first step.
+    off: Option<(usize, usize, f64)>,
+}
+
+impl TimeSteps {
+    fn push(&mut self, line: usize, t: f64) {
+        match self.n {
+            0 => self.first = t,
+            1 => self.second = t,
+            _ => {}
+        }
+        if self.n >= 1 && self.off.is_none() {
+            let (first_step, d) = (self.second - self.first, t - self.last.1);
+            if (d - first_step).abs() > RATE_REL_TOL * first_step {
+                self.off = Some((self.last.0, line, d));
+            }
+        }
+        self.last = (line, t);
+        self.n += 1;
     }
-    let span = time[time.len() - 1].1 - time[0].1;
-    let step = span / (time.len() - 1) as f64;
-    if !(step > 0.0 && time[1].1 > time[0].1) {
-        return Err(ForcePlateError::Record {
-            path: path.to_path_buf(),
-            message: format!(
-                "the time column does not increase ({} s to {} s)",
-                time[0].1,
-                time[time.len() - 1].1
-            ),
-        });
-    }
-    let first = time[1].1 - time[0].1;
-    for w in time.windows(2) {
-        let d = w[1].1 - w[0].1;
-        if (d - first).abs() > RATE_REL_TOL * first {
+
+    /// The rate: `(N - 1) / (t_last - t_first)`, every step within [`RATE_REL_TOL`] of the
+    /// first step.
+    fn rate(&self, path: &Path) -> Result<f64> {
+        if self.n < 2 {
             return Err(ForcePlateError::Record {
                 path: path.to_path_buf(),
                 message: format!(
-                    "non-constant sampling rate: the time step from line {} to line {} is {d} s, \
-                     the first step is {first} s (give the rate \
-                     explicitly if the time column is rounded)",
-                    w[0].0, w[1].0
+                    "{} sample(s): a recording needs at least {}",
+                    self.n,
+                    super::MIN_SAMPLES
                 ),
             });
         }
+        let span = self.last.1 - self.first;
+        let step = span / (self.n - 1) as f64;
+        if !(step > 0.0 && self.second > self.first) {
+            return Err(ForcePlateError::Record {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the time column does not increase ({} s to {} s)",
+                    self.first, self.last.1
+                ),
+            });
+        }
+        if let Some((from, to, d)) = self.off {
+            let first = self.second - self.first;
+            return Err(ForcePlateError::Record {
+                path: path.to_path_buf(),
+                message: format!(
+                    "non-constant sampling rate: the time step from line {from} to line {to} is \
+                     {d} s, the first step is {first} s (give the rate \
+                     explicitly if the time column is rounded)"
+                ),
+            });
+        }
+        Ok(1.0 / step)
     }
-    Ok(1.0 / step)
 }
+
