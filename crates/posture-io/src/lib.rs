@@ -48,7 +48,9 @@ pub use atomic::{check_output_dir, check_output_file, AtomicFile};
 pub use csv::{CsvRecorder, CSV_HEADER};
 pub use error::{IoError, Result};
 pub use figures::{render, write_figures, FIGURES};
-pub use mcap::{read_run, read_run_bytes, write_run, McapOptions, McapRecorder, Provenance};
+pub use mcap::{
+    read_run, read_run_bytes, read_run_plot, write_run, McapOptions, McapRecorder, Provenance,
+};
 pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use report::{
     render_figure, render_html, render_markdown, results_json, write_report, ReportFiles,

@@ -9,8 +9,10 @@ pub fn run(args: &crate::args::PlotArgs) -> anyhow::Result<()> {
         .map(|f| ("--output", args.output.join(f)))
         .collect();
     crate::output_paths::distinct(&[("FILE.mcap", args.input.clone())], &outputs)?;
-    let run = posture_io::read_run(&args.input).map_err(|e| e.named("FILE.mcap"))?;
-    for p in posture_io::write_figures("--output", &args.output, &run)? {
+    // Read and reduced in one pass: memory of the order of the figures, not of the run.
+    let data = posture_io::read_run_plot(&args.input).map_err(|e| e.named("FILE.mcap"))?;
+    let figures = posture_io::figures::render_data(&data)?;
+    for p in posture_io::figures::Staged::write(&args.output, &figures)?.commit()? {
         crate::outln!("wrote {}", p.display());
     }
     Ok(())

@@ -4,10 +4,10 @@ use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
-use posture_io::figures::{render, Staged};
-use posture_io::{AtomicFile, CsvRecorder, McapOptions, McapRecorder, RunFile};
+use posture_io::figures::{reduce::PlotBuilder, render_data, Staged};
+use posture_io::{AtomicFile, CsvRecorder, McapOptions, McapRecorder};
 use posture_sim::{EnsembleStats, Overrides, RunSummary, Scenario, NAMED_SCENARIOS};
-use posture_sim::{Tee, Trajectory};
+use posture_sim::Tee;
 use serde_json::json;
 
 use crate::args::SimulateArgs;
@@ -115,7 +115,8 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         )?),
         None => None,
     };
-    let mut plot = a.plot.as_ref().map(|_| Trajectory::default());
+    // The figures' envelopes, reduced as the run goes (memory bounded whatever its length).
+    let mut plot = a.plot.as_ref().map(|_| PlotBuilder::new(&scenario));
     let summary = {
         let mut tee = Tee(Vec::new());
         if let Some(r) = csv.as_mut() {
@@ -135,9 +136,8 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         None => None,
     };
     let figures = match (plot, &a.plot) {
-        (Some(traj), Some(dir)) => {
-            let run = RunFile::new(scenario.clone(), summary.clone(), traj);
-            Some(Staged::write(dir, &render(&run)?)?)
+        (Some(builder), Some(dir)) => {
+            Some(Staged::write(dir, &render_data(&builder.finish(&summary))?)?)
         }
         _ => None,
     };

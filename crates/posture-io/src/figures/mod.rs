@@ -24,6 +24,7 @@
 pub mod fit;
 pub mod poles;
 pub mod recording;
+pub mod reduce;
 mod run;
 pub mod svg;
 pub mod sweep;
@@ -36,34 +37,37 @@ use posture_sim::RunSummary;
 use crate::atomic::AtomicFile;
 use crate::error::{IoError, Result};
 use crate::run::RunFile;
-use crate::scenario_view;
 
 /// Names of the files written, in order.
 pub const FIGURES: [&str; 4] = ["cop.svg", "angles.svg", "torques.svg", "sdf.svg"];
 
 pub use svg::MAX_DRAWN_POINTS;
 
-/// Everything the figures show, in the units drawn.
+/// Everything the figures show, in the units drawn: each time course as its min/max envelope
+/// `(t, value)` ([`reduce::Envelope`]: at most [`MAX_DRAWN_POINTS`] points, every point of a
+/// run no longer than that), so that the figures of a run of any length take bounded memory.
+/// Built from a run in memory ([`PlotData::of`]), or step by step while a run is simulated or
+/// read ([`reduce::PlotBuilder`]).
 #[derive(Debug, Clone, Default, PartialEq)]
-struct PlotData {
+pub struct PlotData {
     /// One line describing the scenario (figure subtitles).
     scenario_line: String,
     /// Whether to draw the linearized COP beside the plant's (nonlinear plant).
     show_linear_cop: bool,
-    /// Time, s.
-    t_s: Vec<f64>,
+    /// Time of the last step, s.
+    t_last_s: f64,
     /// Ankle angle, deg.
-    theta1_deg: Vec<f64>,
+    theta1_deg: Vec<(f64, f64)>,
     /// Hip angle, deg.
-    theta2_deg: Vec<f64>,
+    theta2_deg: Vec<(f64, f64)>,
     /// Applied ankle torque, N m.
-    ankle_nm: Vec<f64>,
+    ankle_nm: Vec<(f64, f64)>,
     /// Applied hip torque, N m.
-    hip_nm: Vec<f64>,
+    hip_nm: Vec<(f64, f64)>,
     /// Plant COP, m.
-    cop_m: Vec<f64>,
+    cop_m: Vec<(f64, f64)>,
     /// Linearized COP, m.
-    cop_linear_m: Vec<f64>,
+    cop_linear_m: Vec<(f64, f64)>,
     /// The run's summary (metrics).
     summary: Option<RunSummary>,
     /// The SDF (the summary's).
@@ -75,26 +79,14 @@ struct PlotData {
 }
 
 impl PlotData {
-    fn of(run: &RunFile) -> Self {
-        let tr = &run.trajectory;
-        Self {
-            scenario_line: scenario_view::describe(&run.scenario),
-            show_linear_cop: scenario_view::nonlinear_plant(&run.scenario),
-            t_s: tr.t_s.clone(),
-            theta1_deg: tr.state.iter().map(|x| x[0].to_degrees()).collect(),
-            theta2_deg: tr.state.iter().map(|x| x[1].to_degrees()).collect(),
-            ankle_nm: tr.torque.iter().map(|u| u[0]).collect(),
-            hip_nm: tr.torque.iter().map(|u| u[1]).collect(),
-            cop_m: tr.cop_m.clone(),
-            cop_linear_m: tr.cop_linear_m.clone(),
-            summary: Some(run.summary.clone()),
-            sdf: run.summary.sdf_curve.clone(),
-            sdf_fit: run.summary.metrics.sdf,
-            perturbed: active_intervals(
-                scenario_view::perturbations(&run.scenario),
-                scenario_view::duration_s(&run.scenario),
-            ),
+    /// The figures' data of a run held in memory (envelopes over its whole length: the same
+    /// points the renderer's own thinning would keep).
+    pub fn of(run: &RunFile) -> Self {
+        let mut b = reduce::PlotBuilder::with_steps(&run.scenario, run.len());
+        for k in 0..run.len() {
+            b.push(&run.step(k));
         }
+        b.finish(&run.summary)
     }
 }
 
@@ -119,12 +111,20 @@ pub fn render(run: &RunFile) -> Result<Vec<(&'static str, String)>> {
     if run.is_empty() {
         return Err(IoError::EmptyRun("plot"));
     }
-    let d = PlotData::of(run);
+    render_data(&PlotData::of(run))
+}
+
+/// The figures of `d` ([`PlotData`], for example of a run reduced while it was read or
+/// simulated), rendered as [`render`] does.
+pub fn render_data(d: &PlotData) -> Result<Vec<(&'static str, String)>> {
+    if d.t_last_s.is_nan() || d.cop_m.is_empty() {
+        return Err(IoError::EmptyRun("plot"));
+    }
     let figures = [
-        run::cop_figure(&d),
-        run::angles_figure(&d),
-        run::torques_figure(&d),
-        run::sdf_figure(&d),
+        run::cop_figure(d),
+        run::angles_figure(d),
+        run::torques_figure(d),
+        run::sdf_figure(d),
     ];
     FIGURES
         .iter()

@@ -87,7 +87,7 @@ fn title(d: &PlotData, what: &str) -> String {
         } else if s.truncated {
             t += &format!(
                 " (interrupted after {:.2} s)",
-                d.t_s.last().copied().unwrap_or(0.0)
+                d.t_last_s
             );
         }
     }
@@ -95,11 +95,15 @@ fn title(d: &PlotData, what: &str) -> String {
 }
 
 fn t_end(d: &PlotData) -> f64 {
-    d.t_s.last().copied().unwrap_or(0.0)
+    d.t_last_s
+}
+
+/// The times and the values of an envelope.
+fn split(points: &[(f64, f64)], scale: f64) -> (Vec<f64>, Vec<f64>) {
+    points.iter().map(|&(t, v)| (t, scale * v)).unzip()
 }
 
 pub(super) fn cop_figure(d: &PlotData) -> (Figure, Layout) {
-    let to_mm = |v: &[f64]| v.iter().map(|x| 1e3 * x).collect::<Vec<_>>();
     let caption = match &d.summary {
         Some(s) => format!(
             "COP rms {:.3} mm, range {:.3} mm",
@@ -112,15 +116,17 @@ pub(super) fn cop_figure(d: &PlotData) -> (Figure, Layout) {
     } else {
         "COP"
     };
-    let mut series = vec![line(plant, &d.t_s, to_mm(&d.cop_m), BLUE)];
+    let (t, cop_mm) = split(&d.cop_m, 1e3);
+    let mut series = vec![line(plant, &t, cop_mm, BLUE)];
     if d.show_linear_cop {
+        let (t, linear_mm) = split(&d.cop_linear_m, 1e3);
         series.push(Series {
             style: SeriesStyle::Dashed,
             width_px: Some(1),
             ..line(
                 "linearized COP* + C x + D u",
-                &d.t_s,
-                to_mm(&d.cop_linear_m),
+                &t,
+                linear_mm,
                 RED,
             )
         });
@@ -171,18 +177,19 @@ fn two_panels(
     what: &str,
     y_label: [&str; 2],
     captions: [String; 2],
-    series: [(&str, &[f64], usize); 2],
+    series: [(&str, &[(f64, f64)], usize); 2],
 ) -> (Figure, Layout) {
     let panels = captions
         .into_iter()
         .zip(y_label)
         .zip(series)
-        .map(|((caption, y_label), (label, ys, color))| {
+        .map(|((caption, y_label), (label, points, color))| {
+            let (t, ys) = split(points, 1.0);
             time_panel(
                 caption,
                 y_label,
                 t_end(d),
-                vec![line(label, &d.t_s, ys.to_vec(), color)],
+                vec![line(label, &t, ys, color)],
                 &d.perturbed,
             )
         })

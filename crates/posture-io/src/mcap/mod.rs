@@ -39,7 +39,7 @@ pub mod scene;
 pub mod schema;
 pub mod writer;
 
-pub use reader::{read_run, read_run_bytes};
+pub use reader::{read_run, read_run_bytes, read_run_plot};
 pub use writer::{write_run, McapRecorder};
 
 /// Topic of the true state.

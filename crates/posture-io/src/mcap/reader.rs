@@ -4,7 +4,7 @@ use std::path::Path;
 
 use posture_metrics::{self as metrics, SdfCurve};
 use posture_mpc::ControlStatus;
-use posture_sim::{RunSummary, Scenario, Trajectory};
+use posture_sim::{RunSummary, Scenario, StepRecord, Trajectory};
 use serde::de::DeserializeOwned;
 
 use super::schema::{CopMsg, NoiseMsg, SolverMsg, StateMsg, TorqueMsg};
@@ -263,4 +263,185 @@ fn trajectory(ch: Channels) -> Trajectory {
             })
             .collect(),
     }
+}
+
+/// The figures' data ([`crate::figures::PlotData`]) of the MCAP file `path`, read in one pass
+/// and reduced while it is read: the file is never held whole, nor its trajectory (only the
+/// min/max envelopes of the drawn series, and the COP when the file lacks the SDF curve, to
+/// compute it exactly as [`read_run`] does). Memory stays of the order of the figures, not of
+/// the run (a 24 h run's file is 5 GB).
+///
+/// Errors as [`read_run`].
+pub fn read_run_plot(path: &Path) -> Result<crate::figures::PlotData> {
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    use std::io::Read;
+    let bad = |reason: String| IoError::InvalidFile {
+        name: "path".to_string(),
+        path: path.to_path_buf(),
+        reason,
+    };
+    let mut file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
+    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_record_length_limit((len.max(MAX_CHUNK_BYTES)) as usize)
+            .with_validate_chunk_crcs(true),
+    );
+    let corrupt = |e: mcap::McapError| bad(format!("corrupt MCAP file ({e})"));
+    let mut topics: std::collections::HashMap<u16, String> = std::collections::HashMap::new();
+    let mut builder: Option<crate::figures::reduce::PlotBuilder> = None;
+    let mut dt_s = f64::NAN;
+    let mut summary: Option<std::result::Result<RunSummary, String>> = None;
+    let mut sdf_curve: Option<SdfCurve> = None;
+    let mut cop_full: Vec<f64> = Vec::new();
+    let (mut n_state, mut n_torque, mut n_cop) = (0usize, 0usize, 0usize);
+    // Only the fields the figures draw are read (time, angles, torques, COP).
+    let mut step = StepRecord {
+        k: 0,
+        t_s: 0.0,
+        state: [0.0; 4],
+        estimate: [0.0; 4],
+        measurement: [0.0; 4],
+        command: [0.0; 2],
+        torque: [0.0; 2],
+        cop_m: 0.0,
+        cop_linear_m: 0.0,
+        process_noise: [0.0; 4],
+        sensor_noise: [0.0; 4],
+        status: ControlStatus {
+            backend: posture_mpc::Backend::Lqr,
+            iterations: 0,
+            decrement: f64::NAN,
+            fell_back: false,
+            time_s: 0.0,
+        },
+    };
+    while let Some(event) = reader.next_event() {
+        match event.map_err(corrupt)? {
+            LinearReadEvent::ReadRequest(need) => {
+                let buf = reader.insert(need);
+                let n = file
+                    .read(buf)
+                    .map_err(|e| bad(format!("cannot read it ({e})")))?;
+                reader.notify_read(n);
+            }
+            LinearReadEvent::Record { data, opcode } => match mcap::parse_record(opcode, data)
+                .map_err(corrupt)?
+            {
+                mcap::records::Record::Channel(c) => {
+                    topics.insert(c.id, c.topic);
+                }
+                mcap::records::Record::Metadata(m) if m.name == METADATA_RUN => {
+                    let sc: Scenario = m
+                        .metadata
+                        .get("scenario")
+                        .ok_or_else(|| bad(format!("no {METADATA_RUN} metadata with the scenario")))
+                        .and_then(|s| {
+                            serde_json::from_str(s).map_err(|e| {
+                                bad(format!(
+                                    "its {METADATA_RUN} scenario is not one this version of posture reads ({e})"
+                                ))
+                            })
+                        })?;
+                    dt_s = scenario_view::dt_s(&sc);
+                    builder = Some(crate::figures::reduce::PlotBuilder::new(&sc));
+                }
+                mcap::records::Record::Metadata(m) if m.name == METADATA_SUMMARY => {
+                    summary = m
+                        .metadata
+                        .get("summary")
+                        .map(|s| serde_json::from_str(s).map_err(|e| e.to_string()));
+                    sdf_curve = m
+                        .metadata
+                        .get("sdf_curve")
+                        .and_then(|s| serde_json::from_str(s).ok());
+                }
+                mcap::records::Record::Message { header, data } => {
+                    let topic = topics.get(&header.channel_id).ok_or_else(|| {
+                        bad(format!(
+                            "corrupt MCAP file (a message on unknown channel {})",
+                            header.channel_id
+                        ))
+                    })?;
+                    let t = header.log_time;
+                    let parse = |what: &str| {
+                        bad(format!(
+                            "message on {topic} at {t} ns is not a message of this version of posture ({what})"
+                        ))
+                    };
+                    match topic.as_str() {
+                        TOPIC_STATE => {
+                            let m: StateMsg =
+                                serde_json::from_slice(&data).map_err(|e| parse(&e.to_string()))?;
+                            step.t_s = m.t_s;
+                            step.state = m.state();
+                            n_state += 1;
+                        }
+                        TOPIC_TORQUE => {
+                            let m: TorqueMsg =
+                                serde_json::from_slice(&data).map_err(|e| parse(&e.to_string()))?;
+                            step.torque = [m.applied_ankle_nm, m.applied_hip_nm];
+                            n_torque += 1;
+                        }
+                        TOPIC_COP => {
+                            let m: CopMsg =
+                                serde_json::from_slice(&data).map_err(|e| parse(&e.to_string()))?;
+                            step.cop_m = m.plant_m;
+                            step.cop_linear_m = m.linear_m;
+                            n_cop += 1;
+                            // The messages of a step come in the order of TOPICS: its state
+                            // and torque are in.
+                            if n_cop != n_state || n_cop != n_torque {
+                                return Err(bad(format!(
+                                    "{n_state} {TOPIC_STATE} messages but {n_cop} {TOPIC_COP} messages"
+                                )));
+                            }
+                            let b = builder.as_mut().ok_or_else(|| {
+                                bad(format!("no {METADATA_RUN} metadata with the scenario"))
+                            })?;
+                            b.push(&step);
+                            cop_full.push(m.plant_m);
+                        }
+                        _ => {}
+                    }
+                }
+                _ => {}
+            },
+        }
+    }
+    let Some(builder) = builder else {
+        return Err(bad(format!("no {METADATA_RUN} metadata with the scenario")));
+    };
+    if n_state == 0 {
+        return Err(bad(format!(
+            "no messages on {TOPIC_STATE}: not a file written by `posture-cli simulate --out`"
+        )));
+    }
+    if let Some((topic, count)) = [(TOPIC_TORQUE, n_torque), (TOPIC_COP, n_cop)]
+        .into_iter()
+        .find(|(_, c)| *c != n_state)
+    {
+        return Err(bad(format!(
+            "{n_state} {TOPIC_STATE} messages but {count} {topic} messages"
+        )));
+    }
+    let mut summary = match summary {
+        Some(Ok(s)) => s,
+        Some(Err(e)) => {
+            return Err(bad(format!(
+                "its {METADATA_SUMMARY} summary is not one this version of posture reads ({e})"
+            )))
+        }
+        None => {
+            return Err(bad(format!(
+                "no {METADATA_SUMMARY} metadata with the summary"
+            )))
+        }
+    };
+    summary.sdf_curve = match sdf_curve {
+        Some(c) => Some(c),
+        None => sdf_as_the_closed_loop(&cop_full, dt_s),
+    };
+    drop(cop_full);
+    Ok(builder.finish(&summary))
 }
