@@ -376,6 +376,7 @@ pub fn simulate(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PySimulationResult>> {
     let sc = scenario_arg(scenario, kwargs)?;
+    posture_sim::limits::check_kept_steps("duration", &sc).map_err(sim_err)?;
     let (summary, traj) = run_interruptible(py, |stop| {
         let mut traj = Trajectory::default();
         posture_sim::run(&sc, &mut traj, Some(stop)).map(|s| (s, traj))
@@ -414,6 +415,9 @@ pub fn simulate_many<'py>(
     let threads = posture_sim::limits::check_threads("threads", threads as u64).map_err(sim_err)?;
     let scs: Vec<Scenario> = scenarios.iter().map(|s| s.inner.clone()).collect();
     drop(scenarios);
+    for sc in &scs {
+        posture_sim::limits::check_kept_steps("duration", sc).map_err(sim_err)?;
+    }
     let runs = run_interruptible(py, |stop| {
         posture_sim::simulate_many_until(&scs, threads, &|| {}, Some(stop))
     })?

@@ -66,6 +66,32 @@ pub const MAX_THREADS: usize = 256;
 /// Largest scenario TOML text accepted, bytes (a complete scenario is about 2 kB).
 pub const MAX_SCENARIO_BYTES: usize = 1 << 20;
 
+/// Most steps of a run whose whole trajectory is kept in memory and handed back (Python's
+/// `simulate`, `simulate_many`): 10^6 steps (2.8 h at `dt` = 0.01 s). A kept trajectory
+/// takes about 300 bytes a step and its NumPy arrays as much again, so this bounds such a
+/// run to well under 1 GB (a 24 h run took 4.3 GB). Longer runs stream to files instead
+/// (`posture-cli simulate --out`, `--csv`), whose memory does not grow with the duration.
+pub const MAX_KEPT_STEPS: usize = 1_000_000;
+
+/// The duration of `scenario` (parameter `name`, its `timing.duration_s`) for a run whose
+/// trajectory is kept: at most [`MAX_KEPT_STEPS`] steps.
+pub fn check_kept_steps(name: &str, scenario: &crate::Scenario) -> Result<()> {
+    if scenario.steps() > MAX_KEPT_STEPS {
+        let dt = scenario.timing.dt_s;
+        return Err(SimError::invalid(
+            name,
+            scenario.timing.duration_s,
+            format!(
+                "at most {MAX_KEPT_STEPS} steps of dt = {dt} s ({} s) for a run whose trajectory \
+                 is kept (MAX_KEPT_STEPS); stream longer runs to a file with `posture-cli \
+                 simulate --out`",
+                posture_core::fmt_num(MAX_KEPT_STEPS as f64 * dt)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// An ensemble size `n` (parameter `name`) must lie in `[1, MAX_SEEDS]`.
 pub fn check_seeds(name: &str, n: u64) -> Result<usize> {
     if n == 0 || n > MAX_SEEDS as u64 {
