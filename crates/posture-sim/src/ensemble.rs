@@ -136,7 +136,7 @@ fn par_map<T: Send>(
     use rayon::prelude::*;
     crate::limits::check_threads("threads", threads as u64)?;
     let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
-    let pool = thread_pool(threads)?;
+    let pool = thread_pool(threads_within_memory(scenarios, threads))?;
     pool.install(|| {
         let out: Result<Vec<Option<T>>> = scenarios
             .par_iter()
@@ -151,6 +151,34 @@ fn par_map<T: Send>(
             .collect();
         Ok(out?.into_iter().flatten().collect())
     })
+}
+
+/// Most memory the runs of an ensemble in flight together may take for their summaries'
+/// series, bytes (512 MiB): each run keeps [`SUMMARY_BYTES_PER_STEP`] per step until it ends,
+/// so sixteen 24 h runs at once took 16 x 0.55 GB. Fewer workers run long runs; the results
+/// do not depend on how many run at once.
+pub const ENSEMBLE_MEMORY_BYTES: usize = 512 << 20;
+
+/// Memory a run keeps per step for its summary's metrics until it ends, bytes: five `f64`
+/// series (40 bytes), up to twice that while they grow.
+pub const SUMMARY_BYTES_PER_STEP: usize = 80;
+
+/// `threads` (0: one per core), fewer when the longest of `scenarios` run that many at once
+/// would keep more than [`ENSEMBLE_MEMORY_BYTES`]; at least one.
+fn threads_within_memory(scenarios: &[Scenario], threads: usize) -> usize {
+    let longest = scenarios.iter().map(Scenario::steps).max().unwrap_or(0);
+    let per_run = longest.saturating_mul(SUMMARY_BYTES_PER_STEP).max(1);
+    let fit = (ENSEMBLE_MEMORY_BYTES / per_run).max(1);
+    let wanted = if threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        threads
+    };
+    if wanted <= fit {
+        threads
+    } else {
+        fit
+    }
 }
 
 /// A rayon pool of `threads` workers (0: one per core); an invalid `threads` when the system
@@ -322,6 +350,26 @@ impl EnsembleStats {
 
 #[cfg(test)]
 mod tests {
+
+    /// Long runs run fewer at once, so that their summaries' series stay within
+    /// ENSEMBLE_MEMORY_BYTES (sixteen 24 h runs took 16 x 0.55 GB); short ones as asked.
+    #[test]
+    fn long_runs_run_fewer_at_once() {
+        let mut day = Scenario::default();
+        day.timing.duration_s = 86_400.0;
+        day.timing.dt_s = 0.01;
+        let many = vec![day.clone(); 16];
+        assert_eq!(threads_within_memory(&many, 16), 1);
+        assert_eq!(threads_within_memory(&many, 0), 1);
+        let mut hours = day.clone();
+        hours.timing.duration_s = 8.0 * 3600.0;
+        let n = threads_within_memory(&vec![hours; 16], 16);
+        assert!(n * 2_880_000 * SUMMARY_BYTES_PER_STEP <= ENSEMBLE_MEMORY_BYTES && n == 2, "{n}");
+        let minute = Scenario::default();
+        assert_eq!(threads_within_memory(&vec![minute.clone(); 16], 16), 16);
+        assert_eq!(threads_within_memory(&vec![minute; 16], 0), 0);
+    }
+
     use super::*;
 
     /// Short runs of the default scenario with seeds 0.., the second one invalid when `bad`.

@@ -19,6 +19,7 @@ pub use posture_model::{
 pub use posture_mpc::nqr::{MAX_COP_POWER, MAX_HORIZON_S, MAX_HORIZON_STEPS};
 pub use posture_mpc::{MAX_COP_WEIGHT, TORQUE_WEIGHT_RANGE};
 
+pub use crate::ensemble::{ENSEMBLE_MEMORY_BYTES, SUMMARY_BYTES_PER_STEP};
 pub use crate::lqg::MAX_ACTIVATION_TAU_S;
 pub use posture_model::MAX_PADE_ORDER;
 
