@@ -79,7 +79,10 @@ fn a_c3dio_panic_prints_only_the_clean_error() {
     let (code, err, _, _) = measured(&dir, &["analyze", "damaged.c3d"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("damaged.c3d"), "{err}");
-    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
     assert!(err.lines().count() <= 3, "{err}");
 }
 
@@ -123,5 +126,9 @@ fn figures_of_long_runs_take_bounded_memory() {
     let (code, err, rss, _) =
         measured(&dir, &["simulate", "--duration", "7200", "--plot", "figs2"]);
     assert_eq!(code, Some(0), "{err}");
-    assert!(rss < 1024 * MB / 12, "simulate --plot of 2 h: {} MB", rss / MB);
+    assert!(
+        rss < 1024 * MB / 12,
+        "simulate --plot of 2 h: {} MB",
+        rss / MB
+    );
 }

@@ -92,7 +92,10 @@ fn seeded_c3d_mutations_never_panic_nor_print_a_panic() {
             errors += usize::from(r.expect("parse_c3d panicked"));
         }
     }
-    assert!(errors > 50, "the mutations should damage most files ({errors})");
+    assert!(
+        errors > 50,
+        "the mutations should damage most files ({errors})"
+    );
     assert_eq!(
         REPORTED_PANICS.load(Ordering::SeqCst),
         before,
@@ -118,7 +121,10 @@ fn bds_opts() -> TableOptions {
 fn dev_zero_is_refused_quickly() {
     let t0 = Instant::now();
     let e = read_bds(Path::new("/dev/zero")).unwrap_err().to_string();
-    assert!(e.contains("MAX_LINE_BYTES") && e.contains("/dev/zero"), "{e}");
+    assert!(
+        e.contains("MAX_LINE_BYTES") && e.contains("/dev/zero"),
+        "{e}"
+    );
     let e = read_table(Path::new("/dev/zero"), &bds_opts())
         .unwrap_err()
         .to_string();

@@ -364,7 +364,10 @@ mod tests {
         let mut hours = day.clone();
         hours.timing.duration_s = 8.0 * 3600.0;
         let n = threads_within_memory(&vec![hours; 16], 16);
-        assert!(n * 2_880_000 * SUMMARY_BYTES_PER_STEP <= ENSEMBLE_MEMORY_BYTES && n == 2, "{n}");
+        assert!(
+            n * 2_880_000 * SUMMARY_BYTES_PER_STEP <= ENSEMBLE_MEMORY_BYTES && n == 2,
+            "{n}"
+        );
         let minute = Scenario::default();
         assert_eq!(threads_within_memory(&vec![minute.clone(); 16], 16), 16);
         assert_eq!(threads_within_memory(&vec![minute; 16], 0), 0);

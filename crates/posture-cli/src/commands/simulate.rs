@@ -6,8 +6,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context;
 use posture_io::figures::{reduce::PlotBuilder, render_data, Staged};
 use posture_io::{AtomicFile, CsvRecorder, McapOptions, McapRecorder};
-use posture_sim::{EnsembleStats, Overrides, RunSummary, Scenario, NAMED_SCENARIOS};
 use posture_sim::Tee;
+use posture_sim::{EnsembleStats, Overrides, RunSummary, Scenario, NAMED_SCENARIOS};
 use serde_json::json;
 
 use crate::args::SimulateArgs;
@@ -136,9 +136,10 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<()> {
         None => None,
     };
     let figures = match (plot, &a.plot) {
-        (Some(builder), Some(dir)) => {
-            Some(Staged::write(dir, &render_data(&builder.finish(&summary))?)?)
-        }
+        (Some(builder), Some(dir)) => Some(Staged::write(
+            dir,
+            &render_data(&builder.finish(&summary))?,
+        )?),
         _ => None,
     };
     if let Some(c) = csv {

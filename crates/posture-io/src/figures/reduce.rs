@@ -185,7 +185,11 @@ mod tests {
             for (&x, &y) in xs.iter().zip(&ys) {
                 e.push(x, y);
             }
-            assert_eq!(e.finish(), crate::figures::svg::envelope(&xs, &ys), "n = {n}");
+            assert_eq!(
+                e.finish(),
+                crate::figures::svg::envelope(&xs, &ys),
+                "n = {n}"
+            );
         }
     }
 }

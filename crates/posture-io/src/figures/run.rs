@@ -85,10 +85,7 @@ fn title(d: &PlotData, what: &str) -> String {
         if let (true, Some(at)) = (s.fell, s.fell_at_s) {
             t += &format!(" (fell at t = {at:.2} s)");
         } else if s.truncated {
-            t += &format!(
-                " (interrupted after {:.2} s)",
-                d.t_last_s
-            );
+            t += &format!(" (interrupted after {:.2} s)", d.t_last_s);
         }
     }
     t
@@ -123,12 +120,7 @@ pub(super) fn cop_figure(d: &PlotData) -> (Figure, Layout) {
         series.push(Series {
             style: SeriesStyle::Dashed,
             width_px: Some(1),
-            ..line(
-                "linearized COP* + C x + D u",
-                &t,
-                linear_mm,
-                RED,
-            )
+            ..line("linearized COP* + C x + D u", &t, linear_mm, RED)
         });
     }
     let panel = time_panel(

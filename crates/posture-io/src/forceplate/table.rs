@@ -146,7 +146,12 @@ pub fn read_table(path: &Path, options: &TableOptions) -> Result<CopRecording> {
 /// line longer than [`super::MAX_LINE_BYTES`], a non-constant or non-increasing time column),
 /// [`ForcePlateError::InvalidOption`] (a rate or offset that is not finite).
 pub fn parse_table(text: &str, source: &Path, options: &TableOptions) -> Result<CopRecording> {
-    parse_lines(TextLines::new(text.as_bytes(), source), source, options, false)
+    parse_lines(
+        TextLines::new(text.as_bytes(), source),
+        source,
+        options,
+        false,
+    )
 }
 
 /// [`parse_table`] of the lines of `lines`; with `bds_header` the very first line must be
@@ -395,4 +400,3 @@ impl TimeSteps {
         Ok(1.0 / step)
     }
 }
-

@@ -325,14 +325,13 @@ pub fn read_run_plot(path: &Path) -> Result<crate::figures::PlotData> {
                     .map_err(|e| bad(format!("cannot read it ({e})")))?;
                 reader.notify_read(n);
             }
-            LinearReadEvent::Record { data, opcode } => match mcap::parse_record(opcode, data)
-                .map_err(corrupt)?
-            {
-                mcap::records::Record::Channel(c) => {
-                    topics.insert(c.id, c.topic);
-                }
-                mcap::records::Record::Metadata(m) if m.name == METADATA_RUN => {
-                    let sc: Scenario = m
+            LinearReadEvent::Record { data, opcode } => {
+                match mcap::parse_record(opcode, data).map_err(corrupt)? {
+                    mcap::records::Record::Channel(c) => {
+                        topics.insert(c.id, c.topic);
+                    }
+                    mcap::records::Record::Metadata(m) if m.name == METADATA_RUN => {
+                        let sc: Scenario = m
                         .metadata
                         .get("scenario")
                         .ok_or_else(|| bad(format!("no {METADATA_RUN} metadata with the scenario")))
@@ -343,70 +342,71 @@ pub fn read_run_plot(path: &Path) -> Result<crate::figures::PlotData> {
                                 ))
                             })
                         })?;
-                    dt_s = scenario_view::dt_s(&sc);
-                    builder = Some(crate::figures::reduce::PlotBuilder::new(&sc));
-                }
-                mcap::records::Record::Metadata(m) if m.name == METADATA_SUMMARY => {
-                    summary = m
-                        .metadata
-                        .get("summary")
-                        .map(|s| serde_json::from_str(s).map_err(|e| e.to_string()));
-                    sdf_curve = m
-                        .metadata
-                        .get("sdf_curve")
-                        .and_then(|s| serde_json::from_str(s).ok());
-                }
-                mcap::records::Record::Message { header, data } => {
-                    let topic = topics.get(&header.channel_id).ok_or_else(|| {
-                        bad(format!(
-                            "corrupt MCAP file (a message on unknown channel {})",
-                            header.channel_id
-                        ))
-                    })?;
-                    let t = header.log_time;
-                    let parse = |what: &str| {
-                        bad(format!(
+                        dt_s = scenario_view::dt_s(&sc);
+                        builder = Some(crate::figures::reduce::PlotBuilder::new(&sc));
+                    }
+                    mcap::records::Record::Metadata(m) if m.name == METADATA_SUMMARY => {
+                        summary = m
+                            .metadata
+                            .get("summary")
+                            .map(|s| serde_json::from_str(s).map_err(|e| e.to_string()));
+                        sdf_curve = m
+                            .metadata
+                            .get("sdf_curve")
+                            .and_then(|s| serde_json::from_str(s).ok());
+                    }
+                    mcap::records::Record::Message { header, data } => {
+                        let topic = topics.get(&header.channel_id).ok_or_else(|| {
+                            bad(format!(
+                                "corrupt MCAP file (a message on unknown channel {})",
+                                header.channel_id
+                            ))
+                        })?;
+                        let t = header.log_time;
+                        let parse = |what: &str| {
+                            bad(format!(
                             "message on {topic} at {t} ns is not a message of this version of posture ({what})"
                         ))
-                    };
-                    match topic.as_str() {
-                        TOPIC_STATE => {
-                            let m: StateMsg =
-                                serde_json::from_slice(&data).map_err(|e| parse(&e.to_string()))?;
-                            step.t_s = m.t_s;
-                            step.state = m.state();
-                            n_state += 1;
-                        }
-                        TOPIC_TORQUE => {
-                            let m: TorqueMsg =
-                                serde_json::from_slice(&data).map_err(|e| parse(&e.to_string()))?;
-                            step.torque = [m.applied_ankle_nm, m.applied_hip_nm];
-                            n_torque += 1;
-                        }
-                        TOPIC_COP => {
-                            let m: CopMsg =
-                                serde_json::from_slice(&data).map_err(|e| parse(&e.to_string()))?;
-                            step.cop_m = m.plant_m;
-                            step.cop_linear_m = m.linear_m;
-                            n_cop += 1;
-                            // The messages of a step come in the order of TOPICS: its state
-                            // and torque are in.
-                            if n_cop != n_state || n_cop != n_torque {
-                                return Err(bad(format!(
+                        };
+                        match topic.as_str() {
+                            TOPIC_STATE => {
+                                let m: StateMsg = serde_json::from_slice(&data)
+                                    .map_err(|e| parse(&e.to_string()))?;
+                                step.t_s = m.t_s;
+                                step.state = m.state();
+                                n_state += 1;
+                            }
+                            TOPIC_TORQUE => {
+                                let m: TorqueMsg = serde_json::from_slice(&data)
+                                    .map_err(|e| parse(&e.to_string()))?;
+                                step.torque = [m.applied_ankle_nm, m.applied_hip_nm];
+                                n_torque += 1;
+                            }
+                            TOPIC_COP => {
+                                let m: CopMsg = serde_json::from_slice(&data)
+                                    .map_err(|e| parse(&e.to_string()))?;
+                                step.cop_m = m.plant_m;
+                                step.cop_linear_m = m.linear_m;
+                                n_cop += 1;
+                                // The messages of a step come in the order of TOPICS: its state
+                                // and torque are in.
+                                if n_cop != n_state || n_cop != n_torque {
+                                    return Err(bad(format!(
                                     "{n_state} {TOPIC_STATE} messages but {n_cop} {TOPIC_COP} messages"
                                 )));
+                                }
+                                let b = builder.as_mut().ok_or_else(|| {
+                                    bad(format!("no {METADATA_RUN} metadata with the scenario"))
+                                })?;
+                                b.push(&step);
+                                cop_full.push(m.plant_m);
                             }
-                            let b = builder.as_mut().ok_or_else(|| {
-                                bad(format!("no {METADATA_RUN} metadata with the scenario"))
-                            })?;
-                            b.push(&step);
-                            cop_full.push(m.plant_m);
+                            _ => {}
                         }
-                        _ => {}
                     }
+                    _ => {}
                 }
-                _ => {}
-            },
+            }
         }
     }
     let Some(builder) = builder else {
