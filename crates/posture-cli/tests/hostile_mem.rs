@@ -18,6 +18,7 @@ use common::{bin, tmpdir};
 /// Run the binary in `dir`; exit code, standard error, peak resident memory (bytes) and
 /// wall time.
 #[allow(unsafe_code)] // libc::wait4 (the workspace denies unsafe code elsewhere)
+#[allow(clippy::zombie_processes)] // reaped by wait4, which also gives its peak memory
 fn measured(dir: &Path, args: &[&str]) -> (Option<i32>, String, u64, Duration) {
     let t0 = Instant::now();
     let child = Command::new(bin())

@@ -162,6 +162,9 @@ fn joint_caption(
     }
 }
 
+/// An envelope's points `(t, value)`.
+type Points = [(f64, f64)];
+
 /// Two time-course panels, ankle above hip, one series each.
 fn two_panels(
     d: &PlotData,
@@ -169,7 +172,7 @@ fn two_panels(
     what: &str,
     y_label: [&str; 2],
     captions: [String; 2],
-    series: [(&str, &[(f64, f64)], usize); 2],
+    series: [(&str, &Points, usize); 2],
 ) -> (Figure, Layout) {
     let panels = captions
         .into_iter()
