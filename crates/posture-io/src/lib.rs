@@ -50,7 +50,8 @@ pub use csv::{CsvRecorder, CSV_HEADER};
 pub use error::{IoError, Result};
 pub use figures::{plot_run_file, render, write_figures, FIGURES};
 pub use mcap::{
-    check_mcap_output, read_run, read_run_bytes, write_run, McapOptions, McapRecorder, Provenance,
+    check_mcap_output, read_run, read_run_bytes, read_run_plot, write_run, McapOptions,
+    McapRecorder, Provenance,
 };
 pub use posture_core::{Classify, ErrorKind, InvalidParameter};
 pub use report::{
