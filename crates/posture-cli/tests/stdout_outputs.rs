@@ -289,7 +289,7 @@ fn every_subcommand(dir: &Path) -> Vec<Vec<String>> {
             "--controllers",
             "lqr",
             "--run-duration",
-            "1",
+            "2",
         ],
         vec![
             "fit",

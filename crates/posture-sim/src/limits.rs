@@ -256,7 +256,7 @@ mod tests {
             ),
             format!("at most {MAX_AUGMENTED_DIM} (`MAX_AUGMENTED_DIM`)"),
             format!(
-                "(0, {MAX_HORIZON_S}] s (`MAX_HORIZON_S`), a multiple of `dt`, at most {MAX_HORIZON_STEPS} steps (`MAX_HORIZON_STEPS`)"
+                "(0, {MAX_HORIZON_S}] s (`MAX_HORIZON_S`); with the NQR (the only controller with a look-ahead) also a multiple of `dt`, at most {MAX_HORIZON_STEPS} steps (`MAX_HORIZON_STEPS`)"
             ),
             format!("0 .. {MAX_NEWTON_ITERATIONS} (`MAX_NEWTON_ITERATIONS`)"),
             format!(

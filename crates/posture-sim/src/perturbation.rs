@@ -491,12 +491,12 @@ mod tests {
             p("platform:step:3:0:1"),
         ];
         assert_eq!(values_at(&ps, 0.5, dt), [3.0, 0.0, 3.0]);
-        let e = validate_all(&[p("ankle:sine:1:0:1:60")], dt).unwrap_err();
+        let e = validate_all(&[p("ankle:sine:1:0:1:60")], dt, 60.0).unwrap_err();
         assert!(
             e.to_string().contains("perturbation[0].frequency_hz"),
             "{e}"
         );
-        let e = validate_all(&[p("ankle:pulse:1:0:0.001")], dt).unwrap_err();
+        let e = validate_all(&[p("ankle:pulse:1:0:0.001")], dt, 60.0).unwrap_err();
         assert!(e.to_string().contains("perturbation[0].duration_s"), "{e}");
     }
 }

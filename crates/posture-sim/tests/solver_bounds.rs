@@ -110,12 +110,12 @@ fn a_dt_too_long_for_the_body_is_refused() {
 #[test]
 fn a_far_cayley_shift_is_refused() {
     let s: Scenario = toml::from_str(
-        "[controller]\nkind = \"lqg\"\nactivation_tau_s = 0.1\n[controller.riccati]\ncayley_shift = 1e308\n",
+        "[controller]\nkind = \"lqg\"\nactivation = true\nactivation_tau_s = 0.1\n[controller.riccati]\ncayley_shift = 1e308\n",
     )
     .unwrap();
     refused(&short(s), "cayley_shift");
     let s: Scenario = toml::from_str(
-        "[controller]\nkind = \"lqg\"\nactivation_tau_s = 0.1\n[controller.riccati]\ncayley_shift = 10.0\n",
+        "[controller]\nkind = \"lqg\"\nactivation = true\nactivation_tau_s = 0.1\n[controller.riccati]\ncayley_shift = 10.0\n",
     )
     .unwrap();
     run(&short(s), &mut NullRecorder, None).unwrap();

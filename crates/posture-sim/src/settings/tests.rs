@@ -151,6 +151,10 @@ fn with(st: &Setting, v: Value) -> Scenario {
         sc.controller.horizon_s = sc.timing.dt_s;
         sc.delays.sensory_s = 0.0;
         sc.delays.motor_s = 0.0;
+        // With torque noise a dt is also bounded by the body's fastest unstable pole
+        // (`MAX_GROWTH_PER_STEP`, a constraint across settings tested in solver_bounds.rs);
+        // the declared range is the one of white state noise.
+        sc.noise.input = crate::NoiseInput::State;
     }
     sc
 }
