@@ -1,7 +1,6 @@
 """Issue 32, classes 8 and 9 in Python: no meaningless result is returned as a result, and
 values that would fail later as a solver failure are ValueErrors naming the setting."""
 
-import math
 
 import numpy as np
 import pytest
@@ -25,8 +24,9 @@ def test_a_perturbation_after_the_run_is_refused():
 def test_one_seed_has_no_standard_deviation():
     runs = posture.simulate_ensemble(posture.Scenario(duration=0.5), 1)
     st = posture.ensemble_stats(runs)
-    assert math.isnan(st["std"]["cop"]["rms_mm"])
-    assert not math.isnan(st["mean"]["cop"]["rms_mm"])
+    # Undefined with one seed: None in Python (null in JSON, n/a in the CLI's tables), never 0.
+    assert st["std"]["cop"]["rms_mm"] is None
+    assert st["mean"]["cop"]["rms_mm"] > 0
 
 
 def test_ensemble_seeds_do_not_wrap():

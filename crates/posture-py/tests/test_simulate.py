@@ -152,7 +152,7 @@ def test_scenario_fields_and_replace():
         (dict(r2=float("inf")), "invalid r2 = inf"),
         (dict(cop_power=3), "invalid controller.cop_power = 3"),
         (dict(cop_power=-4), "invalid cop_power = -4"),
-        (dict(horizon=0.015), "invalid controller.horizon_s"),
+        (dict(horizon=0.015, controller="nqr"), "invalid controller.horizon_s"),
         (dict(seed=-1), "invalid seed = -1"),
         (dict(controller="pid"), "invalid controller = 'pid'"),
         (dict(plant="rigid"), "invalid plant"),

@@ -119,7 +119,7 @@ def test_local_failure_names_the_scenario():
     e = info.value
     assert e.index == 4 and e.scenario == scs[4]
     assert isinstance(e.__cause__, posture.SolverError)
-    assert "scenario 4: Scenario(" in str(e) and "controller=\"lqg\"" in str(e)
+    assert "scenario 4: Scenario(" in str(e) and "dt=0.5" in str(e)
 
 
 def test_local_progress_counter(capsys):
