@@ -96,6 +96,19 @@ pub fn real_array1<'py>(
     name: &str,
     obj: &Bound<'py, PyAny>,
 ) -> PyResult<PyArrayLike1<'py, f64, AllowTypeChange>> {
+    refuse_complex(name, obj)?;
+    obj.extract()
+}
+
+/// `obj` as a `Vec<f64>` of reals ([`real_array1`]: a complex array is a `ValueError` naming
+/// `name`).
+pub fn real_series(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    Ok(series(&real_array1(name, obj)?))
+}
+
+/// `obj` is not a complex array (numpy's `iscomplexobj`): a `ValueError` naming `name` if it
+/// is, where numpy's conversion would drop the imaginary parts with only a warning.
+pub fn refuse_complex(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
     let complex = obj
         .py()
         .import("numpy")?
@@ -109,7 +122,7 @@ pub fn real_array1<'py>(
             "real numbers (a complex array is not truncated to its real part)",
         ));
     }
-    obj.extract()
+    Ok(())
 }
 
 /// A state `[θ1, θ2, θ̇1, θ̇2]` from a 1-D array-like of 4 numbers.

@@ -20,12 +20,19 @@ fn trial(item: &Bound<'_, PyAny>, index: usize) -> PyResult<RecordedTrial> {
             .map(posture_io::forceplate::CopRecording::into_recorded_trial)
             .map_err(crate::errors::forceplate_err);
     }
-    let Ok((ap, rate)) = item.extract::<(PyArrayLike1<'_, f64, AllowTypeChange>, f64)>() else {
-        return Err(invalid(
+    let not_a_trial = || -> PyResult<PyErr> {
+        Ok(invalid(
             &format!("recordings[{index}]"),
             item.get_type().name()?,
             "a BDS file path, or a tuple (ap, rate) of the AP COP in m and its rate in Hz",
-        ));
+        ))
+    };
+    let Ok((ap, rate)) = item.extract::<(Bound<'_, PyAny>, f64)>() else {
+        return Err(not_a_trial()?);
+    };
+    crate::convert::refuse_complex(&format!("recordings[{index}]"), &ap)?;
+    let Ok(ap) = ap.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() else {
+        return Err(not_a_trial()?);
     };
     Ok(RecordedTrial {
         name: format!("recordings[{index}]"),

@@ -123,6 +123,7 @@ pub fn lqg<'py>(
 
 /// A 2-D array-like as a faer matrix, with its name for errors.
 fn mat_arg(name: &str, a: &Bound<'_, PyAny>) -> PyResult<faer::Mat<f64>> {
+    crate::convert::refuse_complex(name, a)?;
     let arr: numpy::PyArrayLike2<'_, f64, numpy::AllowTypeChange> = a
         .extract()
         .map_err(|_| crate::errors::invalid(name, a.to_string(), "a 2-D array of numbers"))?;

@@ -1,12 +1,12 @@
 //! Posturography metrics of a user's own arrays: thin wrappers of `posture_model::metrics`.
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
+use numpy::PyArray1;
 use posture_metrics::{
     self as metrics, SdfCurve, SdfFit, SdfFitOptions, SdfRegions, DEFAULT_MIN_POINTS_PER_REGION,
 };
 use pyo3::prelude::*;
 
-use crate::convert::{count, series, to_py, Int};
+use crate::convert::{count, real_series, to_py, Int};
 use crate::errors::metrics_err;
 use crate::interrupt::run_interruptible;
 
@@ -27,10 +27,11 @@ use crate::interrupt::run_interruptible;
 #[pyfunction]
 pub fn sway_metrics<'py>(
     py: Python<'py>,
-    angle_rad: PyArrayLike1<'py, f64, AllowTypeChange>,
-    torque_nm: PyArrayLike1<'py, f64, AllowTypeChange>,
+    angle_rad: &Bound<'py, PyAny>,
+    torque_nm: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (phi, u) = (series(&angle_rad), series(&torque_nm));
+    let phi = real_series("angle_rad", angle_rad)?;
+    let u = real_series("torque_nm", torque_nm)?;
     let m = metrics::joint_metrics(&phi, &u).map_err(metrics_err)?;
     to_py(py, &m)
 }
@@ -46,11 +47,8 @@ pub fn sway_metrics<'py>(
 /// Raises:
 ///     ValueError: an empty series or a non-finite sample.
 #[pyfunction]
-pub fn cop_metrics<'py>(
-    py: Python<'py>,
-    cop_m: PyArrayLike1<'py, f64, AllowTypeChange>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let c = series(&cop_m);
+pub fn cop_metrics<'py>(py: Python<'py>, cop_m: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let c = real_series("cop_m", cop_m)?;
     let m = metrics::cop_metrics(&c).map_err(metrics_err)?;
     to_py(py, &m)
 }
@@ -83,11 +81,11 @@ type SdfArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 #[pyo3(signature = (cop_m, dt, max_lag = 10.0))]
 pub fn sdf<'py>(
     py: Python<'py>,
-    cop_m: PyArrayLike1<'py, f64, AllowTypeChange>,
+    cop_m: &Bound<'py, PyAny>,
     dt: f64,
     max_lag: f64,
 ) -> PyResult<SdfArrays<'py>> {
-    let c = series(&cop_m);
+    let c = real_series("cop_m", cop_m)?;
     let curve = run_interruptible(py, |stop| {
         metrics::stabilogram_diffusion_cancellable(&c, dt, max_lag, posture_core::Cancel::new(stop))
     })?
@@ -131,8 +129,8 @@ pub fn sdf<'py>(
 #[allow(clippy::too_many_arguments)]
 pub fn fit_sdf<'py>(
     py: Python<'py>,
-    lags_s: PyArrayLike1<'py, f64, AllowTypeChange>,
-    msd_mm2: PyArrayLike1<'py, f64, AllowTypeChange>,
+    lags_s: &Bound<'py, PyAny>,
+    msd_mm2: &Bound<'py, PyAny>,
     fit_min_lag: Option<f64>,
     fit_max_lag: Option<f64>,
     breakpoint_min: Option<f64>,
@@ -150,7 +148,7 @@ pub fn fit_sdf<'py>(
             "an integer >= 2",
         )?,
     };
-    fit_curve(py, &lags_s, &msd_mm2, |curve| {
+    fit_curve(py, lags_s, msd_mm2, |curve| {
         metrics::fit_sdf(curve, &options)
     })
 }
@@ -182,8 +180,8 @@ pub fn fit_sdf<'py>(
 #[pyo3(signature = (lags_s, msd_mm2, *, short_min = 0.0, short_max = 1.0, long_min = 2.5, long_max = 10.0))]
 pub fn fit_sdf_regions<'py>(
     py: Python<'py>,
-    lags_s: PyArrayLike1<'py, f64, AllowTypeChange>,
-    msd_mm2: PyArrayLike1<'py, f64, AllowTypeChange>,
+    lags_s: &Bound<'py, PyAny>,
+    msd_mm2: &Bound<'py, PyAny>,
     short_min: f64,
     short_max: f64,
     long_min: f64,
@@ -195,7 +193,7 @@ pub fn fit_sdf_regions<'py>(
         long_min_s: long_min,
         long_max_s: long_max,
     };
-    fit_curve(py, &lags_s, &msd_mm2, |curve| {
+    fit_curve(py, lags_s, msd_mm2, |curve| {
         metrics::fit_sdf_regions(curve, &regions)
     })
 }
@@ -204,13 +202,13 @@ pub fn fit_sdf_regions<'py>(
 /// released, as the dict of the fit (the keys of :func:`fit_sdf`).
 fn fit_curve<'py>(
     py: Python<'py>,
-    lags_s: &PyArrayLike1<'py, f64, AllowTypeChange>,
-    msd_mm2: &PyArrayLike1<'py, f64, AllowTypeChange>,
+    lags_s: &Bound<'py, PyAny>,
+    msd_mm2: &Bound<'py, PyAny>,
     fit: impl Send + FnOnce(&SdfCurve) -> metrics::Result<SdfFit>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let curve = SdfCurve {
-        lags_s: series(lags_s),
-        msd_mm2: series(msd_mm2),
+        lags_s: real_series("lags_s", lags_s)?,
+        msd_mm2: real_series("msd_mm2", msd_mm2)?,
     };
     let fit = py.allow_threads(|| fit(&curve)).map_err(metrics_err)?;
     to_py(py, &fit)

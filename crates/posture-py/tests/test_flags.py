@@ -69,6 +69,28 @@ def test_other_complex_arrays_are_refused():
 @pytest.mark.parametrize(
     "call, word",
     [
+        (lambda z: posture.sway_metrics(z, np.zeros(200)), "angle_rad"),
+        (lambda z: posture.sway_metrics(np.zeros(200), z), "torque_nm"),
+        (lambda z: posture.cop_metrics(z), "cop_m"),
+        (lambda z: posture.sdf(z, 0.01), "cop_m"),
+        (lambda z: posture.fit_sdf(z, np.ones(200)), "lags_s"),
+        (lambda z: posture.fit_sdf(np.ones(200), z), "msd_mm2"),
+        (lambda z: posture.fit_sdf_regions(z, np.ones(200)), "lags_s"),
+        (lambda z: posture.fit_sdf_regions(np.ones(200), z), "msd_mm2"),
+        (lambda z: posture.fit([(z, 100.0)], budget=1, seeds=1), r"recordings\[0\]"),
+        (lambda z: posture.care(z[:4].reshape(2, 2), np.eye(2), np.eye(2), np.eye(2)), "A"),
+    ],
+)
+def test_complex_arrays_of_the_metrics_fit_and_care_are_refused(call, word):
+    # numpy would drop the imaginary parts with only a ComplexWarning (issue 32, class 10).
+    z = np.linspace(0.0, 1.0, 200) * (1.0 + 0.5j)
+    with pytest.raises(ValueError, match="invalid " + word + " = "):
+        call(z)
+
+
+@pytest.mark.parametrize(
+    "call, word",
+    [
         (lambda: posture.fit([str(BDS1)], budget=-1), "budget"),
         (lambda: posture.fit([str(BDS1)], budget=2**70), "budget"),
         (lambda: posture.fit([str(BDS1)], seeds=-1), "seeds"),
