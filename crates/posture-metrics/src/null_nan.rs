@@ -1,5 +1,5 @@
 //! Metrics undefined for a record are NaN in Rust and `null` in JSON (JSON has no NaN; serde_json
-//! writes a non-finite `f64` as `null`). [`f64`] reads such a `null` back as NaN, so a summary
+//! writes a non-finite `f64` as `null`). [`f64()`] reads such a `null` back as NaN, so a summary
 //! with undefined metrics (a run of one step, a run that falls at once) reads back from the
 //! files it was written to (`#[serde(deserialize_with = "posture_metrics::null_nan::f64")]`).
 

@@ -167,7 +167,7 @@ pub fn run_sweep(
 
 /// [`run_sweep`] that `stop` (a Ctrl-C handler's flag, Python's signal check) ends: every run
 /// in progress stops within a step (a Newton iteration for the NQR), the runs not started are
-/// skipped, and the sweep is [`SimError::Interrupted`](crate::SimError::Interrupted), never a
+/// skipped, and the sweep is [`SimError::Interrupted`], never a
 /// table of truncated runs.
 pub fn run_sweep_until(
     base: &Scenario,
